@@ -1,0 +1,1 @@
+"""Aircraft data (JSBSim models). Data only; found through :func:`aircraft.root`."""
