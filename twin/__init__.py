@@ -1,0 +1,1 @@
+"""Digital twin: JSBSim 6-DOF flight of an ALIP reference with flex, slosh, wind and a tracker."""
