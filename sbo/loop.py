@@ -1,0 +1,430 @@
+"""The surrogate-based optimisation loop (Ruff et al., Algorithm 1) with ``ask()``/``tell()``.
+
+1. Evaluate the nominal input (key ``"nominal"``, source ``baseline``) and a scrambled-Sobol
+   initial design of ``n_initial`` points (keys ``"initial/000000"``...).
+2. Every iteration ``i``: train a fresh MLP surrogate on the dataset (initial + surrogate points,
+   ordered by key), tuned by Optuna on iteration 0 and every ``retune_every`` iterations;
+3. search the surrogate from ``starts`` Sobol start vectors by SGD with momentum;
+4. query the simulation at the best new candidate (key ``"iter/<i>"``) and repeat until the goal is
+   reached, the loop converges (no improvement over ``patience`` iterations, or the proposal
+   repeats) or ``max_iterations`` is reached.
+
+Determinism and resume: every random choice takes a seed derived from (seed, iteration, purpose);
+the dataset is ordered by key, not completion order; tuned hyper-parameters and per-iteration
+statistics are kept in the store's metadata. A loop built on a store that already holds records
+skips every key present and re-derives the same decisions, so an interrupted and resumed run
+equals an uninterrupted one.
+"""
+
+from __future__ import annotations
+
+import math
+import zlib
+from collections.abc import Iterable
+from typing import Any
+
+import numpy as np
+
+from sbo.config import LoopConfig, to_dict
+from sbo.objective import Objective
+from sbo.problem import Outcome, Problem
+from sbo.result import IterationStats, Point, Result
+from sbo.search import InputSearch, sobol
+from sbo.store import EvaluationRecord, Store
+from sbo.surrogate import HyperParams, Surrogate
+from sbo.tuning import tune
+
+__all__ = ["NOMINAL_KEY", "Loop", "derive_seed", "initial_key", "iter_key"]
+
+NOMINAL_KEY = "nominal"
+
+
+def initial_key(i: int) -> str:
+    """Store key of the ``i``-th initial design point."""
+    return f"initial/{i:06d}"
+
+
+def iter_key(i: int) -> str:
+    """Store key of the point queried at iteration ``i``."""
+    return f"iter/{i:06d}"
+
+
+def derive_seed(seed: int, iteration: int, purpose: str) -> int:
+    """A 32-bit seed for one random choice, from (root seed, iteration, purpose)."""
+    ss = np.random.SeedSequence([int(seed), int(iteration) + 1, zlib.crc32(purpose.encode())])
+    return int(ss.generate_state(1, dtype=np.uint32)[0])
+
+
+def _task(key: str, x: Iterable[float]):
+    from sbo.evaluator import Task
+
+    return Task(key=key, x=tuple(float(v) for v in x))
+
+
+class Loop:
+    """Ask/tell optimisation loop over a :class:`sbo.Problem`.
+
+    Parameters
+    ----------
+    problem : Problem
+        The simulation. May have ``nominal`` (shape (d,)); otherwise the box centre is used.
+    objective : Objective, optional
+        Defaults to ``problem.default_objective()``.
+    config : LoopConfig, optional
+        Loop settings.
+    store : Store, optional
+        Where evaluations and metadata are kept; records already in it are reused (resume).
+        Without a store the loop keeps its records in memory only.
+    evaluator : Evaluator, optional
+        Used by :meth:`run` (default: serial ``make_evaluator()``).
+    progress : bool
+        Show tqdm progress bars in :meth:`run`.
+    """
+
+    def __init__(
+        self,
+        problem: Problem,
+        objective: Objective | None = None,
+        config: LoopConfig | None = None,
+        *,
+        store: Store | None = None,
+        evaluator: Any = None,
+        progress: bool = False,
+    ) -> None:
+        self.problem = problem
+        if objective is None:
+            if not hasattr(problem, "default_objective"):
+                raise ValueError("no objective given and the problem has no default_objective()")
+            objective = problem.default_objective()
+        self.objective = objective
+        if objective.n_outputs != len(problem.output_names):
+            raise ValueError(
+                f"objective has {objective.n_outputs} targets, problem has "
+                f"{len(problem.output_names)} outputs {tuple(problem.output_names)}"
+            )
+        self.config = config or LoopConfig()
+        self.bounds = np.asarray(problem.bounds, dtype=float)
+        self.store = store
+        self.evaluator = evaluator
+        self.progress = progress
+        self.run_id = store.run_id if store is not None else "default"
+        self._records: dict[str, EvaluationRecord] = (
+            {r.key: r for r in store.records()} if store is not None else {}
+        )
+        self._meta: dict[str, Any] = {}
+        self._pending = None
+        self._stop_reason: str | None = None
+        self._tolerances = self._check_tolerances()
+        cfg = self.config
+        self.design = sobol(cfg.n_initial, self.bounds, derive_seed(cfg.seed, -1, "initial"))
+        nominal = getattr(problem, "nominal", None)
+        self.nominal = self.bounds.mean(axis=1) if nominal is None else np.asarray(nominal, float)
+        self._put_meta("config", to_dict(cfg))
+        self._put_meta("objective", objective.to_dict())
+
+    # ------------------------------------------------------------------ metadata
+    def _put_meta(self, key: str, value: Any) -> None:
+        self._meta[key] = value
+        if self.store is not None:
+            self.store.put_meta(key, value)
+
+    def _get_meta(self, key: str) -> Any:
+        if key not in self._meta and self.store is not None:
+            value = self.store.get_meta(key)
+            if value is not None:
+                self._meta[key] = value
+        return self._meta.get(key)
+
+    def _check_tolerances(self) -> np.ndarray | None:
+        tol = self.config.stop.tolerances
+        if tol is None:
+            return None
+        names = tuple(self.problem.output_names)
+        unknown = sorted(set(tol) - set(names))
+        if unknown:
+            raise ValueError(f"stop.tolerances name unknown outputs {unknown}; known: {names}")
+        return np.array([tol.get(n, math.inf) for n in names])
+
+    # ------------------------------------------------------------------ data
+    @property
+    def records(self) -> list[EvaluationRecord]:
+        """All records of the run, ordered by key."""
+        return [self._records[k] for k in sorted(self._records)]
+
+    def loss(self, record: EvaluationRecord) -> float:
+        """Objective loss of a record's real outputs (inf when it failed)."""
+        return float(self.objective(np.asarray(record.outputs))) if record.ok else math.inf
+
+    @property
+    def iterations_done(self) -> int:
+        """Surrogate iterations whose query has been told."""
+        return sum(1 for k in self._records if k.startswith("iter/"))
+
+    def best_record(self, before_iteration: int | None = None) -> EvaluationRecord | None:
+        """Lowest-loss successful record (ties: first key), optionally before an iteration."""
+        best, best_loss = None, math.inf
+        for rec in self.records:
+            if before_iteration is not None and rec.key.startswith("iter/"):
+                if rec.iteration >= before_iteration:
+                    continue
+            loss = self.loss(rec)
+            if loss < best_loss:
+                best, best_loss = rec, loss
+        return best
+
+    def _best_loss(self, before_iteration: int | None = None) -> float:
+        rec = self.best_record(before_iteration)
+        return math.inf if rec is None else self.loss(rec)
+
+    def dataset(self) -> tuple[np.ndarray, np.ndarray]:
+        """Training data (X (N, d), Y (N, n)): initial and surrogate points ordered by key.
+
+        Failed evaluations are excluded or given penalty outputs (``config.failure_policy``).
+        """
+        recs = [r for r in self.records if r.source in ("initial", "surrogate")]
+        ok = [r for r in recs if r.ok]
+        X = [r.inputs for r in ok]
+        Y = [r.outputs for r in ok]
+        if self.config.failure_policy == "penalty" and ok:
+            Yok = np.asarray(Y, dtype=float)
+            t = np.asarray(self.objective.targets)
+            s = np.asarray(self.objective.scales)
+            worst = Yok[np.argmax(np.abs(Yok - t) / s, axis=0), np.arange(Yok.shape[1])]
+            X = [r.inputs for r in recs]
+            Y = [r.outputs if r.ok else tuple(worst) for r in recs]
+        d, n = len(self.bounds), len(self.problem.output_names)
+        return np.asarray(X, dtype=float).reshape(-1, d), np.asarray(Y, dtype=float).reshape(-1, n)
+
+    # ------------------------------------------------------------------ decisions
+    def _hyper_for(self, i: int, X: np.ndarray, Y: np.ndarray) -> tuple[HyperParams, float]:
+        cfg = self.config
+        if cfg.tuning.n_trials == 0:
+            return cfg.hyper, 0.0
+        t_idx = 0 if cfg.retune_every == 0 else (i // cfg.retune_every) * cfg.retune_every
+        key = f"hyper/{t_idx:06d}"
+        stored = self._get_meta(key)
+        if stored is not None:
+            return HyperParams(**stored["hyper"]), 0.0
+        res = tune(X, Y, derive_seed(cfg.seed, t_idx, "tune"), cfg.tuning, cfg.train)
+        self._put_meta(
+            key, {"hyper": res.hyper.to_dict(), "value": res.value, "wall_s": res.wall_s}
+        )
+        self._put_meta("hyper/latest", res.hyper.to_dict())
+        return res.hyper, res.wall_s
+
+    def _stop_before(self, i: int) -> str | None:
+        stop = self.config.stop
+        best = self.best_record()
+        if self._tolerances is not None and best is not None:
+            err = np.abs(np.asarray(best.outputs) - np.asarray(self.objective.targets))
+            if np.all(err <= self._tolerances):
+                return "goal"
+        if i >= self.config.max_iterations:
+            return "max_iterations"
+        if stop.patience and i >= stop.patience:
+            gain = self._best_loss(i - stop.patience) - self._best_loss(i)
+            if not gain > stop.min_improvement:
+                return f"converged: no improvement in {stop.patience} iterations"
+        return None
+
+    def propose(self, i: int) -> tuple[np.ndarray | None, dict[str, Any]]:
+        """Train a fresh surrogate and search it; the proposal for iteration ``i`` and its stats."""
+        cfg = self.config
+        X, Y = self.dataset()
+        if len(X) < 2:
+            return None, {"error": "fewer than 2 successful evaluations to train on"}
+        hyper, tune_s = self._hyper_for(i, X, Y)
+        sur = Surrogate(hyper, cfg.train).fit(X, Y, seed=derive_seed(cfg.seed, i, "train"))
+        evaluated = np.asarray([r.inputs for r in self.records], dtype=float)
+        found = InputSearch(cfg.search).run(
+            sur, self.objective, self.bounds, derive_seed(cfg.seed, i, "search"), evaluated
+        )
+        stats = {
+            "predicted_loss": found.loss if math.isfinite(found.loss) else None,
+            "val_mae": list(sur.info.val_mae),
+            "train_s": sur.info.wall_s,
+            "search_s": found.wall_s,
+            "tune_s": tune_s,
+            "hyper": hyper.to_dict(),
+            "epochs": sur.info.epochs,
+            "n_train": len(X),
+        }
+        return found.x, stats
+
+    # ------------------------------------------------------------------ ask / tell
+    @property
+    def stop_reason(self) -> str | None:
+        """Why the loop stopped, or None while it runs."""
+        return self._stop_reason
+
+    def ask(self) -> list:
+        """The evaluations to run next (empty once stopped).
+
+        Returns the nominal and every missing initial-design point as one batch, then one
+        :class:`~sbo.evaluator.Task` per iteration. Asking again before telling returns the same
+        tasks.
+        """
+        if self._stop_reason is not None:
+            return []
+        tasks = []
+        if NOMINAL_KEY not in self._records:
+            tasks.append(_task(NOMINAL_KEY, self.nominal))
+        for j, x in enumerate(self.design):
+            if initial_key(j) not in self._records:
+                tasks.append(_task(initial_key(j), x))
+        if tasks:
+            return tasks
+        if self._pending is not None:
+            return [self._pending]
+        i = self.iterations_done
+        reason = self._stop_before(i)
+        if reason is None:
+            x, stats = self.propose(i)
+            if x is None:
+                reason = (
+                    f"no_data: {stats['error']}"
+                    if "error" in stats
+                    else "converged: proposal repeats (every candidate already evaluated)"
+                )
+            else:
+                prev = self._records.get(iter_key(i - 1)) if i > 0 else None
+                width = self.bounds[:, 1] - self.bounds[:, 0]
+                tol = self.config.stop.repeat_tol
+                if prev is not None and tol > 0:
+                    if np.max(np.abs(np.asarray(prev.inputs) - x) / width) <= tol:
+                        reason = "converged: proposal repeats"
+                if reason is None:
+                    self._put_meta(f"proposal/{iter_key(i)}", stats)
+                    self._pending = _task(iter_key(i), x)
+                    return [self._pending]
+        self._stop_reason = reason
+        self._put_meta("stop_reason", reason)
+        return []
+
+    def tell(self, task, outcome: Outcome) -> EvaluationRecord:
+        """Record the outcome of an asked task (stored immediately when there is a store)."""
+        key = task.key
+        if key in self._records:
+            raise ValueError(f"{key!r} was already told")
+        if key == NOMINAL_KEY:
+            source, iteration = "baseline", -1
+        elif key.startswith("initial/"):
+            source, iteration = "initial", -1
+        elif key.startswith("iter/"):
+            source, iteration = "surrogate", int(key.split("/")[1])
+        else:
+            raise ValueError(f"{key!r} is not a key this loop asked for")
+        rec = EvaluationRecord.from_outcome(
+            key, self.run_id, iteration, source, self.config.seed, task.x, outcome
+        )
+        if self.store is not None:
+            rec = self.store.add(rec)
+        self._records[key] = rec
+        if self._pending is not None and self._pending.key == key:
+            self._pending = None
+        return rec
+
+    # ------------------------------------------------------------------ run / result
+    def run(self) -> Result:
+        """Ask, evaluate and tell until a stopping criterion holds; the :class:`Result`."""
+        from tqdm.auto import tqdm
+
+        own = self.evaluator is None
+        if own:
+            from sbo.evaluator import make_evaluator
+
+            self.evaluator = make_evaluator()
+        n0 = self.config.n_initial + 1
+        bar_init = tqdm(total=n0, desc="initial design", disable=not self.progress, leave=True)
+        bar_iter = None
+        try:
+            while True:
+                tasks = self.ask()
+                if not tasks:
+                    break
+                initial = tasks[0].key == NOMINAL_KEY or tasks[0].key.startswith("initial/")
+                if initial:
+                    bar_init.n = n0 - len(tasks)
+                    bar_init.refresh()
+                elif bar_iter is None:
+                    bar_init.n = n0
+                    bar_init.close()
+                    bar_iter = tqdm(
+                        total=self.config.max_iterations,
+                        initial=self.iterations_done,
+                        desc="iterations",
+                        disable=not self.progress,
+                    )
+                for task, outcome in self.evaluator.run(self.problem, tasks):
+                    self.tell(task, outcome)
+                    bar = bar_init if initial else bar_iter
+                    bar.update(1)
+                    bar.set_postfix(best=f"{self._best_loss():.4g}", refresh=False)
+        finally:
+            bar_init.close()
+            if bar_iter is not None:
+                bar_iter.close()
+            if own:
+                self.evaluator.close()
+                self.evaluator = None
+        return self.result()
+
+    def _point(self, rec: EvaluationRecord | None) -> Point | None:
+        if rec is None:
+            return None
+        names_in, names_out = self.problem.input_names, self.problem.output_names
+        outputs = None if rec.outputs is None else dict(zip(names_out, rec.outputs, strict=True))
+        return Point(
+            inputs=dict(zip(names_in, rec.inputs, strict=True)),
+            outputs=outputs if rec.ok else None,
+            loss=self.loss(rec),
+            status=rec.status,
+            reason=rec.reason,
+            key=rec.key,
+        )
+
+    def history(self) -> tuple[IterationStats, ...]:
+        """One :class:`IterationStats` per iteration told so far."""
+        out = []
+        for i in range(self.iterations_done):
+            rec = self._records.get(iter_key(i))
+            if rec is None:
+                break
+            stats = self._get_meta(f"proposal/{iter_key(i)}") or {}
+            pred = stats.get("predicted_loss")
+            out.append(
+                IterationStats(
+                    iteration=i,
+                    key=rec.key,
+                    loss=self.loss(rec),
+                    best_loss=self._best_loss(i + 1),
+                    predicted_loss=math.inf if pred is None else float(pred),
+                    val_mae=tuple(stats.get("val_mae", ())),
+                    train_s=float(stats.get("train_s", 0.0)),
+                    search_s=float(stats.get("search_s", 0.0)),
+                    simulate_s=rec.wall_s,
+                    tune_s=float(stats.get("tune_s", 0.0)),
+                    status=rec.status,
+                )
+            )
+        return tuple(out)
+
+    def result(self) -> Result:
+        """The :class:`Result` of the run so far (``stop_reason`` "running" if not stopped)."""
+        hyper = self._get_meta("hyper/latest") or (
+            self.config.hyper.to_dict() if self.config.tuning.n_trials == 0 else {}
+        )
+        return Result(
+            nominal=self._point(self._records.get(NOMINAL_KEY)),
+            best=self._point(self.best_record()),
+            n_evaluations=len(self._records),
+            n_initial=self.config.n_initial,
+            iterations=self.iterations_done,
+            stop_reason=self._stop_reason or "running",
+            history=self.history(),
+            n_failed=sum(1 for r in self._records.values() if not r.ok),
+            run_id=self.run_id,
+            hyper=dict(hyper),
+            targets=dict(zip(self.problem.output_names, self.objective.targets, strict=True)),
+            extra={"failure_policy": self.config.failure_policy},
+        )
