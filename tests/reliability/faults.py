@@ -1,0 +1,129 @@
+"""Picklable problems that misbehave on purpose (fault injection for evaluator/CLI tests).
+
+Importable by worker processes because evaluators pass the parent's ``sys.path`` on. The CLI tests
+reach them as ``--problem faults:<name>`` with this directory on ``PYTHONPATH``.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import signal
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from sbo.problem import Outcome
+
+MODES = (
+    "ok",
+    "raise",
+    "nan",
+    "inf",
+    "hang",
+    "sigkill",
+    "sigkill_once",
+    "exit",
+    "wrong_type",
+    "wrong_len",
+    "print",
+    "diverged",
+    "crashed",
+    "infeasible",
+)
+
+
+def sphere(x: np.ndarray) -> float:
+    """Deterministic analytic value with awkward bits (not exactly representable)."""
+    x = np.asarray(x, float)
+    return float(np.sum((x - 0.3) ** 2) + 0.1 * np.sin(7.0 * x).sum())
+
+
+@dataclass(frozen=True)
+class Sphere:
+    """``y = (sphere(x), x0 * x1)`` on ``[0, 1]^d``; sleeps ``sleep_s`` per call."""
+
+    d: int = 2
+    sleep_s: float = 0.0
+    input_names: tuple[str, ...] = field(init=False)
+    bounds: np.ndarray = field(init=False, compare=False)
+    output_names: tuple[str, ...] = ("f", "g")
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "input_names", tuple(f"x{i}" for i in range(self.d)))
+        object.__setattr__(self, "bounds", np.array([[0.0, 1.0]] * self.d))
+
+    def evaluate(self, x: np.ndarray) -> Outcome:
+        if self.sleep_s:
+            time.sleep(self.sleep_s)
+        return Outcome(y=(sphere(x), float(x[0] * x[-1])))
+
+
+@dataclass(frozen=True)
+class Faulty:
+    """Behaves as :class:`Sphere` except where ``x[0]`` (rounded to 6 digits) selects a fault.
+
+    ``faults`` maps ``round(x0, 6)`` to one of :data:`MODES`; ``marker_dir`` is where
+    ``sigkill_once`` remembers that it already killed its worker.
+    """
+
+    faults: tuple[tuple[float, str], ...] = ()
+    marker_dir: str = ""
+    hang_s: float = 3600.0
+    d: int = 2
+    input_names: tuple[str, ...] = field(init=False)
+    bounds: np.ndarray = field(init=False, compare=False)
+    output_names: tuple[str, ...] = ("f", "g")
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "input_names", tuple(f"x{i}" for i in range(self.d)))
+        object.__setattr__(self, "bounds", np.array([[0.0, 1.0]] * self.d))
+
+    def mode(self, x: np.ndarray) -> str:
+        return dict(self.faults).get(round(float(x[0]), 6), "ok")
+
+    def evaluate(self, x: np.ndarray) -> Outcome:
+        mode = self.mode(x)
+        y = (sphere(x), float(x[0] * x[-1]))
+        if mode == "raise":
+            raise RuntimeError(f"simulated solver failure at x0={x[0]:.3f}")
+        if mode == "nan":
+            return Outcome(y=(math.nan, y[1]))
+        if mode == "inf":
+            return Outcome(y=(y[0], math.inf))
+        if mode == "hang":
+            time.sleep(self.hang_s)
+        if mode == "sigkill":
+            os.kill(os.getpid(), signal.SIGKILL)
+        if mode == "sigkill_once":
+            marker = Path(self.marker_dir) / f"killed-{x[0]:.6f}"
+            if not marker.exists():
+                marker.write_text("1")
+                os.kill(os.getpid(), signal.SIGKILL)
+        if mode == "exit":
+            raise SystemExit(3)
+        if mode == "wrong_type":
+            return y  # type: ignore[return-value]
+        if mode == "wrong_len":
+            return Outcome(y=(1.0, 2.0, 3.0))
+        if mode == "print":
+            print("noise on stdout from a simulation", flush=True)
+        if mode in ("diverged", "crashed", "infeasible"):
+            return Outcome.failure(mode, f"simulated {mode}")
+        return Outcome(y=y)
+
+
+class Unpicklable:
+    """A problem holding a lambda: cannot be shipped to worker processes."""
+
+    input_names = ("x0",)
+    bounds = np.array([[0.0, 1.0]])
+    output_names = ("f",)
+
+    def __init__(self) -> None:
+        self.fn = lambda v: v
+
+    def evaluate(self, x: np.ndarray) -> Outcome:
+        return Outcome(y=(float(x[0]),))
