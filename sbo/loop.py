@@ -137,7 +137,7 @@ class Loop:
 
     def _check_tolerances(self) -> np.ndarray | None:
         tol = self.config.stop.tolerances
-        if tol is None:
+        if not tol:  # None or empty: goal criterion disabled
             return None
         names = tuple(self.problem.output_names)
         unknown = sorted(set(tol) - set(names))
@@ -414,6 +414,7 @@ class Loop:
         hyper = self._get_meta("hyper/latest") or (
             self.config.hyper.to_dict() if self.config.tuning.n_trials == 0 else {}
         )
+        init = self._best_loss(0)
         return Result(
             nominal=self._point(self._records.get(NOMINAL_KEY)),
             best=self._point(self.best_record()),
@@ -426,5 +427,8 @@ class Loop:
             run_id=self.run_id,
             hyper=dict(hyper),
             targets=dict(zip(self.problem.output_names, self.objective.targets, strict=True)),
-            extra={"failure_policy": self.config.failure_policy},
+            extra={
+                "failure_policy": self.config.failure_policy,
+                "initial_best_loss": init if math.isfinite(init) else None,
+            },
         )

@@ -1,0 +1,196 @@
+"""``python -m sbo.optimize``: run the surrogate-based optimisation and write its report.
+
+Writes into ``--out``: ``store.sqlite`` (default store), ``results.json``, ``report.md``,
+``best_loss.png`` + ``best_loss.csv``, ``history.csv`` and ``evaluations.csv``.
+Exit codes: 0 done, 2 bad flag/config/store, 130 interrupted (resume with ``--resume``).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from sbo.cli import ObjectiveSettings, RunPlan, parse
+from sbo.config import ConfigError
+from sbo.objective import Objective
+
+__all__ = ["build_objective", "build_problem", "main"]
+
+
+def build_problem(plan: RunPlan) -> Any:
+    """The problem named by ``run.problem`` (landing, an analytic name, or module:function)."""
+    from sbo.problems import PROBLEMS, get_problem
+
+    name, aero = plan.run.problem, plan.run.aero
+    if name == "landing":
+        from sbo.landing import LandingProblem, parse_aero
+
+        try:
+            scales = parse_aero(aero) if aero else None
+        except ValueError as exc:
+            raise ConfigError(str(exc)) from None
+        try:
+            vehicle = None
+            if scales:
+                import twin
+
+                vehicle = twin.Vehicle().perturbed(**scales)
+            return LandingProblem(vehicle=vehicle)
+        except ImportError as exc:
+            raise ConfigError(f"the landing problem needs alip and twin: {exc}") from None
+    if aero:
+        raise ConfigError(f"--aero applies to --problem landing only, not {name!r}")
+    if name in PROBLEMS:
+        return get_problem(name)
+    if ":" in name:
+        try:
+            from sbo.plugins import CallableProblem
+        except ImportError as exc:
+            raise ConfigError(f"user problems need sbo.plugins: {exc}") from None
+        try:
+            return CallableProblem(name)
+        except Exception as exc:  # noqa: BLE001 - any failure to load is a config error
+            raise ConfigError(f"cannot load problem {name!r}: {exc}") from None
+    raise ConfigError(
+        f"unknown problem {name!r}; use landing, one of {sorted(PROBLEMS)}, or module:function"
+    )
+
+
+def build_objective(problem: Any, settings: ObjectiveSettings) -> Objective:
+    """Problem's default objective with the ``[objective]`` overrides applied."""
+    names = tuple(problem.output_names)
+    base = problem.default_objective() if hasattr(problem, "default_objective") else None
+    targets = dict(zip(names, base.targets, strict=True)) if base else {}
+    scales = dict(zip(names, base.scales, strict=True)) if base else {}
+    weights = dict(zip(names, base.weights, strict=True)) if base else {}
+    try:
+        for label, over in (
+            ("targets", settings.targets),
+            ("scales", settings.scales),
+            ("weights", settings.weights),
+        ):
+            unknown = sorted(set(over) - set(names))
+            if unknown:
+                raise ValueError(
+                    f"objective.{label} names unknown outputs {unknown}; known: {names}"
+                )
+        targets.update(settings.targets)
+        scales.update(settings.scales)
+        weights.update(settings.weights)
+        alpha = settings.alpha if settings.alpha is not None else (base.alpha if base else 1.0)
+        return Objective.from_mapping(names, targets, scales, weights, alpha)
+    except ValueError as exc:
+        raise ConfigError(str(exc)) from None
+
+
+def _fingerprint(problem: Any, objective: Objective, plan: RunPlan) -> dict:
+    from sbo.config import to_dict
+    from sbo.store import fingerprint_of
+
+    decisions = to_dict(plan.loop)
+    for volatile in ("max_iterations", "stop"):  # may change between resumes
+        decisions.pop(volatile)
+    extra = problem.fingerprint_extra() if hasattr(problem, "fingerprint_extra") else {}
+    return fingerprint_of(problem, objective=objective.to_dict(), loop=decisions, **extra)
+
+
+def _open_store(plan: RunPlan, fingerprint: dict):
+    from sbo.store import Store, StoreError
+
+    path = plan.store_path
+    if plan.overwrite:
+        for suffix in ("", "-wal", "-shm"):
+            Path(str(path) + suffix).unlink(missing_ok=True)
+    if plan.resume and not path.exists():
+        raise ConfigError(f"--resume: store {path} does not exist")
+    try:
+        store = Store(path, run_id=plan.run.run_id, fingerprint=fingerprint, create=not plan.resume)
+    except StoreError as exc:
+        raise ConfigError(str(exc).splitlines()[0] if str(exc) else type(exc).__name__) from None
+    if not plan.resume and len(store) > 0:
+        n = len(store)
+        store.close()
+        raise ConfigError(
+            f"store {path} already holds {n} evaluations of run {plan.run.run_id!r}; "
+            "pass --resume to continue it or --overwrite to start over"
+        )
+    return store
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point; returns the exit code."""
+    prog = "sbo.optimize"
+    try:
+        plan = parse(argv)
+        problem = build_problem(plan)
+        objective = build_objective(problem, plan.objective)
+        loop_cfg = plan.loop
+        if loop_cfg.stop.tolerances is None and getattr(problem, "default_tolerances", None):
+            stop = dataclasses.replace(loop_cfg.stop, tolerances=dict(problem.default_tolerances))
+            loop_cfg = loop_cfg.replace(stop=stop)
+        from sbo.evaluator import EvaluatorError, make_evaluator
+
+        try:
+            evaluator = make_evaluator(
+                plan.run.workers, plan.run.dask or None, plan.run.timeout_s or None
+            )
+        except EvaluatorError as exc:
+            raise ConfigError(str(exc)) from None
+        try:
+            plan.out_dir.mkdir(parents=True, exist_ok=True)
+            store = _open_store(plan, _fingerprint(problem, objective, plan))
+        except BaseException:
+            evaluator.close()
+            raise
+    except ConfigError as exc:
+        print(f"{prog}: error: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:
+        print(f"{prog}: error: {exc}", file=sys.stderr)
+        return 2
+
+    from sbo.loop import Loop
+    from sbo.report import write_report
+
+    try:
+        with store:
+            loop = Loop(
+                problem,
+                objective,
+                loop_cfg,
+                store=store,
+                evaluator=evaluator,
+                progress=not plan.run.quiet,
+            )
+            try:
+                result = loop.run()
+            except KeyboardInterrupt:
+                print(
+                    f"\n{prog}: interrupted; {len(store)} evaluations are in {plan.store_path}; "
+                    "continue with --resume",
+                    file=sys.stderr,
+                )
+                return 130
+            out = plan.out_dir
+            result.save_json(out / "results.json")
+            store.export_csv(out / "evaluations.csv")
+            report = write_report(result, out, title=f"SBO run: {plan.run.problem}")
+    finally:
+        evaluator.close()
+    red = result.reduction
+    red_s = f", {100 * red:.1f} % below nominal" if red is not None else ""
+    nominal = f"{result.nominal.loss:.4g}" if result.nominal else "n/a"
+    best = f"{result.best.loss:.4g}" if result.best else "n/a"
+    print(
+        f"{prog}: {result.stop_reason} after {result.iterations} iterations, "
+        f"{result.n_evaluations} evaluations; loss nominal {nominal} -> best {best}{red_s}"
+    )
+    print(f"{prog}: report: {report}")
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
