@@ -127,3 +127,27 @@ class Unpicklable:
 
     def evaluate(self, x: np.ndarray) -> Outcome:
         return Outcome(y=(float(x[0]),))
+
+
+# ----------------------------------------------------------------------- plugin-style functions
+
+
+def quad(x: dict[str, float]) -> dict[str, float]:
+    """A user function for ``CallableProblem``: mapping in, mapping out (plus an extra key)."""
+    return {"f": (x["a"] - 0.25) ** 2 + x["b"] ** 2, "g": x["a"] * x["b"], "extra": 1.0}
+
+
+def quad_list(x: dict[str, float]) -> list[float]:
+    return [(x["a"] - 0.25) ** 2 + x["b"] ** 2, x["a"] * x["b"]]
+
+
+def user_fails(x: dict[str, float]) -> dict[str, float]:
+    if x["a"] > 0.5:
+        raise ArithmeticError("user model blew up")
+    if x["a"] > 0.4:
+        return {"status": "crashed", "reason": "tail strike"}
+    if x["a"] > 0.3:
+        return {"f": 1.0}  # missing g
+    if x["a"] > 0.2:
+        return "garbage"  # type: ignore[return-value]
+    return {"f": float("nan"), "g": 0.0}
