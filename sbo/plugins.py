@@ -511,7 +511,9 @@ def load_problem(spec: str | Sequence[str], **config: Any) -> Problem:
     ----------
     spec : str or sequence of str
         ``"module:function"`` -> :class:`CallableProblem`; ``"cmd:<command line>"`` or an argv
-        list -> :class:`CommandProblem`.
+        list -> :class:`CommandProblem`; ``"module:Name"`` without input settings, where
+        ``Name`` is a :class:`~sbo.problem.Problem` instance or a class instantiable without
+        arguments -> that problem itself.
     **config
         ``inputs`` (or ``input_names`` + ``bounds``), ``outputs``, and optionally ``nominal``,
         ``problem_id``; for commands also ``input_mode``, ``timeout_s``, ``cwd``, ``env``.
@@ -544,4 +546,19 @@ def load_problem(spec: str | Sequence[str], **config: Any) -> Problem:
         )
     if kind == "command":
         return CommandProblem(target, **config)
+    if not config.keys() & {"inputs", "input_names", "bounds"}:
+        obj = _resolve(target)  # no input space given: the target must itself be a Problem
+        if isinstance(obj, type):
+            try:
+                obj = obj()
+            except Exception as exc:
+                raise ProblemSpecError(
+                    f"cannot instantiate {target!r} without arguments: {type(exc).__name__}: {exc}"
+                ) from exc
+        if isinstance(obj, Problem) and not config:
+            return obj
+        raise ProblemSpecError(
+            f"{target!r} is a function: give its inputs = {{name = [low, high], ...}} and "
+            f"outputs = [...] (or point to a Problem class or instance)"
+        )
     return CallableProblem(target, **config)

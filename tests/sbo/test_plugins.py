@@ -86,7 +86,7 @@ def test_to_outcome_edge_cases():
         ("faults:nope", SPACE, "has no attribute 'nope'"),
         ("faults:MODES", SPACE, "is not callable"),
         ("faults:quad", {**SPACE, "colour": "red"}, r"unknown problem setting\(s\) colour"),
-        ("faults:quad", {"outputs": ["f"]}, "needs its inputs"),
+        ("faults:quad", {"outputs": ["f"], "bounds": [[0, 1]]}, "needs its inputs"),
         ("faults:quad", {**SPACE, "inputs": {"a": [1, 0]}}, "need low < high"),
         ("faults:quad", {**SPACE, "inputs": {"a": [0, math.nan]}}, "must be finite"),
         ("faults:quad", {**SPACE, "inputs": {"a": "01"}}, r"must be \[low, high\] numbers"),
@@ -111,6 +111,15 @@ def test_to_outcome_edge_cases():
 def test_bad_specs_are_refused_clearly(spec, config, match):
     with pytest.raises(ProblemSpecError, match=match):
         load_problem(spec, **config)
+
+
+def test_spec_naming_a_problem_class_or_instance():
+    p = load_problem("faults:Sphere")
+    assert isinstance(p, faults.Sphere) and p.d == 2
+    with pytest.raises(ProblemSpecError, match="is a function: give its inputs"):
+        load_problem("faults:quad")
+    with pytest.raises(ProblemSpecError, match="is a function"):
+        load_problem("faults:quad", outputs=["f"])
 
 
 def test_nominal_from_mapping_fills_centre():
