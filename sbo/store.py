@@ -510,13 +510,13 @@ class Store:
                     stored = row[0]
                     if fp_text is not None and stored is not None and stored != fp_text:
                         diffs = fingerprint_diff(json.loads(stored), json.loads(fp_text))
-                        if diffs:
-                            shown = "\n  ".join(diffs[:12])
-                            more = f"\n  ... and {len(diffs) - 12} more" if len(diffs) > 12 else ""
+                        if diffs:  # one line: CLIs often print only the first line
+                            shown = "; ".join(diffs[:12])
+                            more = f"; ... and {len(diffs) - 12} more" if len(diffs) > 12 else ""
                             raise IncompatibleStoreError(
                                 f"run {self.run_id!r} in {self.path} was made with a different "
-                                f"configuration:\n  {shown}{more}\nuse a new --store (or run id) "
-                                f"or the original configuration"
+                                f"configuration: {shown}{more} (use a new --store or run id, or "
+                                f"the original configuration)"
                             )
                     if stored is None and fp_text is not None:
                         cur.execute(

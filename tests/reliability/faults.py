@@ -151,3 +151,70 @@ def user_fails(x: dict[str, float]) -> dict[str, float]:
     if x["a"] > 0.2:
         return "garbage"  # type: ignore[return-value]
     return {"f": float("nan"), "g": 0.0}
+
+
+# ----------------------------------------------------------------------- CLI-level problems
+
+from sbo.problems import Quadratic  # noqa: E402
+
+
+def _log(event: str, x: np.ndarray) -> None:
+    path = os.environ.get("SBO_CALL_LOG")
+    if path:
+        with open(path, "a") as fh:
+            fh.write(f"{event} {os.getpid()} {' '.join(repr(float(v)) for v in x)}\n")
+            fh.flush()
+
+
+class SlowQuadratic(Quadratic):
+    """The analytic quadratic, sleeping ``SBO_TEST_DELAY`` s per call and logging every call
+    (``start``/``end`` lines in ``$SBO_CALL_LOG``) so tests can time kills and count calls."""
+
+    name = "slow-quadratic"
+
+    def __init__(self, delay_s: float | None = None) -> None:
+        super().__init__(
+            float(os.environ.get("SBO_TEST_DELAY", "0.1")) if delay_s is None else delay_s
+        )
+
+    def evaluate(self, x: np.ndarray) -> Outcome:
+        _log("start", x)
+        out = super().evaluate(x)
+        _log("end", x)
+        return out
+
+
+class FaultyQuadratic(SlowQuadratic):
+    """The quadratic with a band of ``x0`` for every failure kind (hang needs a --timeout)."""
+
+    name = "faulty-quadratic"
+    BANDS = (
+        (-1.0, -0.85, "raise"),
+        (-0.85, -0.7, "nan"),
+        (-0.7, -0.6, "hang"),
+        (-0.6, -0.45, "crashed"),
+        (-0.45, -0.3, "infeasible"),
+        (-0.3, -0.2, "diverged"),
+    )
+
+    def mode(self, x: np.ndarray) -> str:
+        for lo, hi, mode in self.BANDS:
+            if lo <= x[0] < hi:
+                return mode
+        return "ok"
+
+    def evaluate(self, x: np.ndarray) -> Outcome:
+        mode = self.mode(x)
+        if mode == "raise":
+            raise FloatingPointError(f"simulated integrator blow-up at x0={x[0]:.4f}")
+        if mode == "nan":
+            return Outcome(y=(math.nan,))
+        if mode == "hang":
+            time.sleep(3600)
+        if mode in ("crashed", "infeasible", "diverged"):
+            return Outcome.failure(mode, f"simulated {mode} at x0={x[0]:.4f}")
+        return super().evaluate(x)
+
+
+#: registered as extra --problem names by the CLI test wrapper
+CLI_PROBLEMS = {p.name: p for p in (SlowQuadratic, FaultyQuadratic)}
