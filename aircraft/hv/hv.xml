@@ -159,6 +159,8 @@
          gear deploy (0 -> 1 in fcs/gear-deploy-time-s, linear) and speedbrake actuator rate. -->
     <property value="3">fcs/gear-deploy-time-s</property>
     <property value="10.8">fcs/speedbrake-rate-dps</property>
+    <!-- elevon actuator rate limit, deg/s -->
+    <property value="20">fcs/elevon-rate-dps</property>
     <!-- Command inputs (written by the twin's guidance) -->
     <property value="0">fcs/elevon-cmd-deg</property>
     <property value="0">fcs/bodyflap-cmd-deg</property>
@@ -172,7 +174,7 @@
       <actuator name="fcs/elevon-actuator">
         <input>fcs/elevon-cmd-deg</input>
         <lag>20</lag>
-        <rate_limit>20</rate_limit>
+        <rate_limit>fcs/elevon-rate-dps</rate_limit>
         <clipto> <min>-35</min> <max>20</max> </clipto>
         <output>fcs/elevon-pos-deg</output>
       </actuator>
@@ -191,7 +193,7 @@
       <actuator name="fcs/speedbrake-actuator">
         <input>fcs/speedbrake-cmd-deg</input>
         <lag>10</lag>
-        <rate_limit>10.8</rate_limit>
+        <rate_limit>fcs/speedbrake-rate-dps</rate_limit>
         <clipto> <min>0</min> <max>87.2</max> </clipto>
         <output>fcs/speedbrake-pos-deg</output>
       </actuator>
@@ -242,19 +244,19 @@
         <independentVar lookup="column">velocities/mach</independentVar>
         <tableData>
                  0.2000    0.2500    0.4000    0.6000    0.8000    0.9000    0.9500
-        -5.000   -0.1973   -0.1973   -0.1876   -0.1748   -0.2065   -0.2224   -0.2224
-        -2.500   -0.1222   -0.1222   -0.1194   -0.1157   -0.1333   -0.1422   -0.1422
-         0.000   -0.0332   -0.0332   -0.0332   -0.0332   -0.0386   -0.0413   -0.0413
-         2.500    0.0673    0.0673    0.0676    0.0680    0.0727    0.0750    0.0750
-         5.000    0.1771    0.1771    0.1798    0.1834    0.1954    0.2015    0.2015
-         7.500    0.2937    0.2937    0.3000    0.3082    0.3247    0.3329    0.3329
-        10.000    0.4149    0.4149    0.4248    0.4380    0.4554    0.4641    0.4641
-        12.500    0.5382    0.5382    0.5510    0.5681    0.5825    0.5898    0.5898
-        15.000    0.6614    0.6614    0.6753    0.6938    0.7011    0.7048    0.7048
-        17.500    0.7821    0.7821    0.7943    0.8105    0.8061    0.8039    0.8039
-        20.000    0.8979    0.8979    0.9047    0.9137    0.8925    0.8819    0.8819
-        22.500    1.0065    1.0065    1.0032    0.9987    0.9552    0.9334    0.9334
-        25.000    1.1056    1.1056    1.0865    1.0610    0.9893    0.9535    0.9535
+        -5.000   -0.2170   -0.2170   -0.2064   -0.1923   -0.2124   -0.2224   -0.2224
+        -2.500   -0.1344   -0.1344   -0.1313   -0.1272   -0.1372   -0.1422   -0.1422
+         0.000   -0.0365   -0.0365   -0.0365   -0.0365   -0.0397   -0.0413   -0.0413
+         2.500    0.0741    0.0741    0.0744    0.0748    0.0749    0.0750    0.0750
+         5.000    0.1948    0.1948    0.1978    0.2017    0.2015    0.2015    0.2015
+         7.500    0.3231    0.3231    0.3300    0.3391    0.3350    0.3329    0.3329
+        10.000    0.4564    0.4564    0.4673    0.4818    0.4700    0.4641    0.4641
+        12.500    0.5920    0.5920    0.6061    0.6249    0.6015    0.5898    0.5898
+        15.000    0.7275    0.7275    0.7428    0.7632    0.7243    0.7048    0.7048
+        17.500    0.8603    0.8603    0.8737    0.8916    0.8331    0.8039    0.8039
+        20.000    0.9877    0.9877    0.9951    1.0051    0.9229    0.8819    0.8819
+        22.500    1.1072    1.1072    1.1035    1.0986    0.9885    0.9334    0.9334
+        25.000    1.2162    1.2162    1.1951    1.1670    1.0247    0.9535    0.9535
         </tableData>
       </table>
     </function>

@@ -20,6 +20,7 @@ HERE = Path(__file__).resolve().parent
 GEAR_DEPLOY_TIME_S = 3.0  # SSU ~3.3 s, FG 1.5 s (vehicle-data 4)
 SPEEDBRAKE_RATE_DPS = 10.8  # 0 -> 87.2 deg in 8.08 s (S3)
 ELEVON_RATE_DPS = 20.0  # ~20 deg/s (S2 derived, vehicle-data 4)
+CL_FLIGHT_FACTOR = 1.10  # flight-derived subsonic lift correction (S3), see basic_tables()
 
 ALPHA = np.array([-5, -2.5, 0, 2.5, 5, 7.5, 10, 12.5, 15, 17.5, 20, 22.5, 25.0])
 MACH = np.array([0.2, 0.25, 0.4, 0.6, 0.8, 0.9, 0.95])
@@ -67,7 +68,11 @@ def _fit(alpha_data, y, deg, alpha_eval, fit_max=25.0):
 
 
 def basic_tables() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    cl = {m: _fit(A_DATA, v, 3, ALPHA) for m, v in CL_DATA.items()}
+    # Flight-derived correction (S3 comment, vehicle-data 2.1): preflight data under-predicted
+    # subsonic lift/L/D by ~10 %, so CL is scaled by 1.10 below M 0.8 (M 0.25/0.6 rows; the
+    # M 0.9 row is left as tabulated, Mach interpolation fades the factor out).  Added by the
+    # ALIP lead: without it the vehicle cannot fly the Shuttle's 300 KEAS -> 195 KEAS profile.
+    cl = {m: _fit(A_DATA, v, 3, ALPHA) * (CL_FLIGHT_FACTOR if m < 0.8 else 1.0) for m, v in CL_DATA.items()}
     # CD as a smooth function of alpha: quartic fit; beyond the data (alpha < 0) mirror the
     # polar about the zero-lift angle (about 1 deg) so that drag rises again at negative lift.
     cd = {}

@@ -1,0 +1,242 @@
+"""Shuttle A/L-style guidance and flight control for the twin (runs at the 25 Hz DAP rate).
+
+Outer loop (after SSV ``AutolandGuidance`` ALGNCZ, approach-and-landing.md §7), all in g:
+
+* steep glide (h > h_flare):   dnz = 0.024 HDOTER + 0.0048 sat(HERR, 300) + int 0.00012 sat(HERR, 50)
+* flare, exponential, shallow glide (h_final_flare < h <= h_flare): the same gains plus the
+  curvature feed-forward dnz_ff = V_air V_g cos^2(gamma_ref) h''(x_ahead) / g, evaluated
+  ``FF_LEAD_S`` ahead to cover the lag of the load-factor loop,
+* final flare (h <= h_final_flare): track hdot_ref = hdot_final - h / tau (ALIP's law) with
+  dnz = K_FF (hdot_ref - hdot) + d(hdot_ref)/dt / g,
+
+with HERR = h_ref(x) - h and HDOTER = hdot_ref - hdot of the main gear (ALIP's reference point),
+hdot_ref = V_g tan(gamma_ref(x)).  The command is limited to ``DNZ_LIMIT_G``.
+
+Inner loop (the DAP): total load factor n_c = cos(gamma)/cos(phi) + dnz becomes a pitch-rate
+command q_c = K_N (n_c - n_z) + g dnz / V (steady pull-up rate), and the elevon a PI on the rate
+error, which also finds the trim.  Loop gains scale with 1/qbar (surface effectiveness and lift
+slope both grow with qbar); ``Q0_PSF`` is the design point.
+
+Speed: the speedbrake holds the reference speed (qbar_ref) on the steep glide around ALIP's
+equilibrium setting (PI, after SSV ALGSBC 65 deg + K (EAS - 300)); below h_flare it follows
+ALIP's schedule open loop.  Gear: commanded down at h_gear.  Lateral: wings level on the centre
+line, phi_c = -0.07 deg/ft (y + 5 s ydot) (SSV ALGPHIC shape), aileron PD on roll, rudder yaw
+damper with sideslip feedback.  After main-gear contact: pitch-attitude hold.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from twin.constants import G_FPS2
+
+__all__ = ["SampledReference", "Tracker", "PHASES"]
+
+PHASES = ("steep", "flare", "final_flare", "rollout")
+
+# Outer loop (SSV ALGNCZ PMODE 2 values; g per ft/s, g per ft, g per ft s).
+K_HDOT = 0.024
+K_H = 0.0048
+K_HI = 0.00012
+H_ERR_SAT_FT = 300.0
+H_ERR_INT_SAT_FT = 50.0
+DNZ_LIMIT_G = 1.0
+FF_LEAD_S = 0.6
+# Final flare: hdot tracking, g per ft/s.
+K_FF = 0.03
+# Inner loop at the design dynamic pressure.
+Q0_PSF = 150.0
+K_N = 0.5  # rad/s per g
+K_Q = 2.0  # deg elevon per deg/s pitch-rate error
+K_QI = 2.0  # deg elevon per deg pitch-rate error integral
+# Speedbrake on the steep glide.
+K_SB = 2.0  # deg per kt
+K_SBI = 0.2  # deg per kt s
+SB_MAX_DEG = 87.2
+# Lateral.
+K_Y = 0.07  # deg bank per ft
+T_Y = 5.0  # s
+PHI_MAX_DEG = 20.0
+K_PHI = 1.0  # deg aileron per deg
+K_P = 0.4  # deg aileron per deg/s
+K_R = 1.0  # deg rudder per deg/s
+K_BETA = 1.0  # deg rudder per deg
+# Rollout.
+K_THETA = 0.8  # rad/s per rad
+
+_R2D = 180.0 / math.pi
+_D2R = math.pi / 180.0
+
+
+class SampledReference:
+    """The reference resampled on a uniform x grid for fast scalar lookup (2 ft spacing).
+
+    The alip samplers are vectorised numpy functions (~10 us a call); the twin needs scalars 25
+    times a second, so it samples once and interpolates in pure Python.
+    """
+
+    def __init__(self, reference: Any, dx_ft: float = 2.0) -> None:
+        x0 = float(reference.x_start_ft) - 3000.0
+        x1 = float(reference.touchdown.x_ft) + 6000.0
+        n = int((x1 - x0) / dx_ft) + 2
+        x = x0 + dx_ft * np.arange(n)
+        self.x0 = x0
+        self.dx = dx_ft
+        self.inv_dx = 1.0 / dx_ft
+        self.n = n
+        self.h = reference.altitude_ft(x).tolist()
+        self.slope = np.tan(np.radians(reference.flight_path_deg(x))).tolist()
+        self.curv = reference.curvature_per_ft(x).tolist()
+        self.keas = reference.speed_keas(x).tolist()
+        self.sb = reference.speedbrake_deg(x).tolist()
+
+    def index(self, x_ft: float) -> tuple[int, float]:
+        """Grid index and fraction of x (clamped to the grid)."""
+        u = (x_ft - self.x0) * self.inv_dx
+        if u <= 0.0:
+            return 0, 0.0
+        i = int(u)
+        if i >= self.n - 1:
+            return self.n - 2, 1.0
+        return i, u - i
+
+    @staticmethod
+    def lerp(arr: list[float], i: int, f: float) -> float:
+        """Linear interpolation in a sampled list."""
+        a = arr[i]
+        return a + f * (arr[i + 1] - a)
+
+
+class Tracker:
+    """Guidance + DAP state for one flight. Call :meth:`update` every control cycle."""
+
+    def __init__(self, reference: Any, dt_s: float, elevon_trim_deg: float) -> None:
+        il = reference.iloads
+        self.ref = SampledReference(reference)
+        self.dt = dt_s
+        self.x_flare = float(reference.geometry.x_flare_ft)
+        self.h_final_flare = float(il.h_final_flare_ft)
+        self.h_gear = float(il.h_gear_ft)
+        self.hdot_final = float(il.hdot_final_fps)
+        self.tau_ff = float(reference.tau_final_flare_s)
+        self.phase = 0
+        self.path_int_g = 0.0
+        self.elev_int_deg = float(elevon_trim_deg)
+        self.sb_int_deg = 0.0
+        self.theta_hold_rad = 0.0
+        self.gear_cmd = 0.0
+        # last outputs (logged)
+        self.h_ref = 0.0
+        self.hdot_ref = 0.0
+        self.keas_ref = 0.0
+        self.sb_ref = 0.0
+        self.nz_cmd = 1.0
+
+    def touchdown(self, theta_rad: float) -> None:
+        """Switch to rollout (pitch-attitude hold at the touchdown attitude)."""
+        self.phase = 3
+        self.theta_hold_rad = theta_rad
+
+    def update(
+        self,
+        x_ft: float,
+        h_ft: float,
+        hdot_fps: float,
+        vg_fps: float,
+        vt_fps: float,
+        keas: float,
+        qbar_psf: float,
+        gamma_rad: float,
+        theta_rad: float,
+        phi_rad: float,
+        q_rad_s: float,
+        p_rad_s: float,
+        r_rad_s: float,
+        beta_rad: float,
+        nz_g: float,
+        y_ft: float,
+        ydot_fps: float,
+    ) -> tuple[float, float, float, float, float]:
+        """One control cycle.
+
+        Returns
+        -------
+        (elevon_cmd_deg, speedbrake_cmd_deg, gear_cmd_norm, aileron_cmd_deg, rudder_cmd_deg)
+        """
+        ref = self.ref
+        dt = self.dt
+        i, f = ref.index(x_ft)
+        lerp = ref.lerp
+        self.keas_ref = lerp(ref.keas, i, f)
+        self.sb_ref = sb_ref = lerp(ref.sb, i, f)
+        cos_phi = max(math.cos(phi_rad), 0.5)
+        phase = self.phase
+        if phase == 0 and x_ft >= self.x_flare:
+            phase = self.phase = 1
+        if phase == 1 and h_ft <= self.h_final_flare:
+            phase = self.phase = 2
+
+        # ---------------------------------------------------------------- outer loop
+        if phase <= 1:
+            h_ref = lerp(ref.h, i, f)
+            slope = lerp(ref.slope, i, f)
+            hdot_ref = vg_fps * slope
+            herr = h_ref - h_ft
+            hdoterr = hdot_ref - hdot_fps
+            e = max(-H_ERR_SAT_FT, min(H_ERR_SAT_FT, herr))
+            ei = max(-H_ERR_INT_SAT_FT, min(H_ERR_INT_SAT_FT, herr))
+            self.path_int_g += K_HI * ei * dt
+            dnz = K_HDOT * hdoterr + K_H * e + self.path_int_g
+            if phase == 1:
+                j, g = ref.index(x_ft + vg_fps * FF_LEAD_S)
+                curv = lerp(ref.curv, j, g)
+                cos2 = 1.0 / (1.0 + slope * slope)
+                dnz += vt_fps * vg_fps * cos2 * curv / G_FPS2
+        elif phase == 2:
+            h_ref = max(h_ft, 0.0)
+            hdot_ref = self.hdot_final - h_ref / self.tau_ff
+            dnz = K_FF * (hdot_ref - hdot_fps) - hdot_fps / (self.tau_ff * G_FPS2)
+            dnz += self.path_int_g
+        else:
+            h_ref = 0.0
+            hdot_ref = 0.0
+            dnz = 0.0
+        self.h_ref = h_ref
+        self.hdot_ref = hdot_ref
+        dnz = max(-DNZ_LIMIT_G, min(DNZ_LIMIT_G, dnz))
+
+        # ---------------------------------------------------------------- inner loop (DAP)
+        qs = Q0_PSF / max(qbar_psf, 40.0)
+        if phase < 3:
+            n_c = math.cos(gamma_rad) / cos_phi + dnz
+            self.nz_cmd = n_c
+            q_c = K_N * qs * (n_c - nz_g) + G_FPS2 * dnz / max(vt_fps, 100.0)
+        else:
+            self.nz_cmd = nz_g
+            q_c = K_THETA * (self.theta_hold_rad - theta_rad)
+        q_err_deg = (q_rad_s - q_c) * _R2D
+        self.elev_int_deg += K_QI * qs * q_err_deg * dt
+        self.elev_int_deg = max(-35.0, min(20.0, self.elev_int_deg))
+        elevon = self.elev_int_deg + K_Q * qs * q_err_deg
+
+        # ---------------------------------------------------------------- speedbrake and gear
+        if phase == 0:
+            verr = keas - self.keas_ref
+            sb = sb_ref + K_SB * verr + self.sb_int_deg
+            if 0.0 < sb < SB_MAX_DEG or (sb <= 0.0 and verr > 0) or (sb >= SB_MAX_DEG and verr < 0):
+                self.sb_int_deg += K_SBI * verr * dt
+        else:
+            sb = sb_ref
+        sb = max(0.0, min(SB_MAX_DEG, sb))
+        if h_ft <= self.h_gear:
+            self.gear_cmd = 1.0
+
+        # ---------------------------------------------------------------- lateral
+        phi_c = -K_Y * (y_ft + T_Y * ydot_fps)
+        phi_c = max(-PHI_MAX_DEG, min(PHI_MAX_DEG, phi_c)) if phase < 3 else 0.0
+        aileron = qs * (K_PHI * (phi_c - phi_rad * _R2D) - K_P * p_rad_s * _R2D)
+        rudder = qs * (K_R * r_rad_s * _R2D - K_BETA * beta_rad * _R2D)
+        return elevon, sb, self.gear_cmd, aileron, rudder

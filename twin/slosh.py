@@ -1,0 +1,110 @@
+"""Residual-propellant slosh: the first longitudinal mode as a spring-mass (pendulum analogue).
+
+The sloshing mass m1 (part of the 2,500 lb residual OMS propellant point mass in hv.xml) moves by
+xi (ft, + forward) relative to its rest position at the tank station, driven by the body-x
+specific force f_x (what an accelerometer reads):
+
+    xi'' + 2 zeta w xi' + w^2 xi = -f_x ,   w^2 = w_1g^2 * n_z   (pendulum: restoring from the
+                                                              apparent gravity n_z g)
+
+Because the JSBSim model carries m1 rigidly at the tank, the twin feeds back the difference
+between the real and the rigid reaction:
+
+* force on the vehicle at the tank, body x:  F_x = -m1 xi''            (lbf),
+* pitching moment of the displaced mass:     M_y = -xi m1 g n_z       (lb ft, nose up +).
+
+Numbers (vehicle-data.md 7): residual OMS/RCS propellant ~1-2.5 klb at landing; OMS tank
+longitudinal mode 0.29-0.65 Hz with the screen bulkhead limiting the length to ~1.2 m; at low
+fill nearly all liquid participates (m1/m -> 0.8); damping with screens/galleries 0.01-0.05.
+Defaults: m1 = 2,000 lb, 0.45 Hz at 1 g, zeta 0.02.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from twin.oscillator import oscillator_step
+
+__all__ = ["SloshParams", "Slosh"]
+
+_G = 32.174049
+
+
+@dataclass(frozen=True)
+class SloshParams:
+    """Parameters of the slosh mode.
+
+    Attributes
+    ----------
+    mass_lb : float
+        Sloshing mass m1, lb (0-2,500: at most the residual point mass in hv.xml).
+    freq_hz : float
+        Natural frequency at 1 g apparent gravity, Hz (0.05-3).
+    zeta : float
+        Damping ratio (0.001-0.5).
+    x_in, z_in : float
+        Tank (slosh-mass rest) station, structural in (OMS pods ~Xo 1350, Zo 460).
+    """
+
+    mass_lb: float = 2000.0
+    freq_hz: float = 0.45
+    zeta: float = 0.02
+    x_in: float = 1350.0
+    z_in: float = 460.0
+
+    def __post_init__(self) -> None:
+        checks = {"mass_lb": (0.0, 2500.0), "freq_hz": (0.05, 3.0), "zeta": (0.001, 0.5)}
+        for name, (lo, hi) in checks.items():
+            v = getattr(self, name)
+            if not isinstance(v, int | float) or not math.isfinite(v) or not lo <= v <= hi:
+                raise ValueError(f"SloshParams.{name}={v!r} is out of range [{lo}, {hi}]")
+
+    @property
+    def omega_1g_rad_s(self) -> float:
+        """Natural frequency at 1 g, rad/s."""
+        return 2.0 * math.pi * self.freq_hz
+
+
+class Slosh:
+    """State of the slosh mass during one flight (xi ft forward, xi' ft/s)."""
+
+    __slots__ = ("p", "xi", "xi_dot", "xi_ddot", "_m", "_w1", "_z", "_nz")
+
+    def __init__(self, params: SloshParams) -> None:
+        self.p = params
+        self._m = params.mass_lb / _G
+        self._w1 = params.omega_1g_rad_s
+        self._z = params.zeta
+        self._nz = 1.0
+        self.xi = 0.0
+        self.xi_dot = 0.0
+        self.xi_ddot = 0.0
+
+    def omega(self, nz_g: float) -> float:
+        """Frequency at apparent gravity nz (floored at 0.05 g), rad/s."""
+        return self._w1 * math.sqrt(max(nz_g, 0.05))
+
+    def settle(self, fx_fps2: float, nz_g: float) -> None:
+        """Start at the equilibrium offset under a steady specific force."""
+        w = self.omega(nz_g)
+        self._nz = nz_g
+        self.xi = -fx_fps2 / (w * w)
+        self.xi_dot = 0.0
+        self.xi_ddot = 0.0
+
+    def step(self, fx_fps2: float, nz_g: float, h_s: float) -> None:
+        """Advance by ``h_s`` under body-x specific force ``fx_fps2`` and load factor ``nz_g``."""
+        w = self.omega(nz_g)
+        self._nz = nz_g
+        u = -fx_fps2
+        self.xi, self.xi_dot = oscillator_step(self.xi, self.xi_dot, u, w, self._z, h_s)
+        self.xi_ddot = u - 2.0 * self._z * w * self.xi_dot - w * w * self.xi
+
+    def force_x_lbf(self) -> float:
+        """Reaction on the vehicle along body x (forward +), lbf."""
+        return -self._m * self.xi_ddot
+
+    def moment_lbft(self) -> float:
+        """Pitching moment of the displaced mass about the rigid position, lb ft (nose up +)."""
+        return -self.xi * self._m * _G * self._nz

@@ -1,0 +1,128 @@
+"""Result of one twin flight: the touchdown state, its status, and the optional flight log."""
+
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+__all__ = ["Touchdown", "FlightLog", "STATUSES", "LOG_COLUMNS"]
+
+#: Every flight ends in exactly one of these.
+STATUSES = ("ok", "no_touchdown", "crashed", "diverged", "timeout", "error")
+
+#: Columns of the flight log (one row per 25 Hz control cycle), with units in the names.
+LOG_COLUMNS = (
+    "t_s",
+    "x_ft",
+    "h_ft",
+    "h_ref_ft",
+    "hdot_fps",
+    "hdot_ref_fps",
+    "keas",
+    "keas_ref",
+    "qbar_psf",
+    "alpha_deg",
+    "theta_deg",
+    "nz_g",
+    "nz_cmd_g",
+    "elevon_deg",
+    "speedbrake_deg",
+    "speedbrake_ref_deg",
+    "gear_norm",
+    "phi_deg",
+    "y_ft",
+    "flex_eta_ft",
+    "slosh_xi_ft",
+    "phase",
+)
+
+
+@dataclass(frozen=True)
+class FlightLog:
+    """Time histories of one flight (arrays of equal length, see :data:`LOG_COLUMNS`)."""
+
+    columns: dict[str, np.ndarray] = field(repr=False)
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self.columns[name]
+
+    def __len__(self) -> int:
+        return len(self.columns["t_s"])
+
+    def to_csv(self, path: str | Path) -> Path:
+        """Write the log as CSV with a header row; returns the path."""
+        path = Path(path)
+        names = list(self.columns)
+        with path.open("w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(names)
+            for row in zip(*(self.columns[n] for n in names), strict=True):
+                w.writerow([f"{v:.6g}" for v in row])
+        return path
+
+
+@dataclass(frozen=True)
+class Touchdown:
+    """Outcome of :func:`twin.fly`.
+
+    Attributes
+    ----------
+    status : str
+        One of :data:`STATUSES`.
+    reason : str
+        Human-readable explanation ("" when ok and nothing notable).
+    sink_rate_fps : float
+        -hdot of the main gear at first main-gear contact, ft/s (positive down); NaN if none.
+    horizontal_velocity_kt : float
+        Horizontal ground speed at that instant, kt.
+    downrange_ft : float
+        x of the main gear at that instant (past the threshold), ft.
+    keas : float
+        Equivalent airspeed at touchdown, kt.
+    pitch_deg, alpha_deg : float
+        Pitch attitude and angle of attack at touchdown, deg.
+    nz_max_g : float
+        Largest normal load factor over the flight (incl. 2 s of rollout), g.
+    bounced : bool
+        Main gear left the ground again after the first contact.
+    time_s : float
+        Flight time from the start of the approach to touchdown (or to the end), s.
+    wall_s : float
+        Wall-clock time of the flight, s.
+    log : FlightLog or None
+        Time histories when ``fly(..., log=True)``.
+    """
+
+    status: str
+    reason: str
+    sink_rate_fps: float = math.nan
+    horizontal_velocity_kt: float = math.nan
+    downrange_ft: float = math.nan
+    keas: float = math.nan
+    pitch_deg: float = math.nan
+    alpha_deg: float = math.nan
+    nz_max_g: float = math.nan
+    bounced: bool = False
+    time_s: float = math.nan
+    wall_s: float = 0.0
+    log: FlightLog | None = field(default=None, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        if self.status not in STATUSES:
+            raise ValueError(f"status={self.status!r} is not one of {STATUSES}")
+
+    @property
+    def ok(self) -> bool:
+        """True when the status is ``ok``."""
+        return self.status == "ok"
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-friendly dict of the scalar fields (NaN becomes None)."""
+        d = asdict(self)
+        d.pop("log", None)
+        return {k: (None if isinstance(v, float) and math.isnan(v) else v) for k, v in d.items()}

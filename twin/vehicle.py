@@ -1,0 +1,70 @@
+"""The vehicle the twin flies: JSBSim model name, run-time aero scales and landing weight."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import aircraft
+
+__all__ = ["Vehicle", "SCALE_RANGE", "WEIGHT_RANGE_LB"]
+
+#: Allowed range of each multiplicative aero scale.
+SCALE_RANGE = (0.5, 1.5)
+#: Allowed landing weight, lb (orbiter-class: 200-230 klb typical, vehicle-data.md 1).
+WEIGHT_RANGE_LB = (180_000.0, 250_000.0)
+
+
+def _check_range(name: str, value: float, lo: float, hi: float) -> None:
+    if not isinstance(value, int | float) or isinstance(value, bool) or not math.isfinite(value):
+        raise ValueError(f"{name} must be a finite number in [{lo}, {hi}], got {value!r}")
+    if not lo <= value <= hi:
+        raise ValueError(f"{name}={value!r} is out of range [{lo}, {hi}]")
+
+
+@dataclass(frozen=True)
+class Vehicle:
+    """Vehicle configuration of one flight.
+
+    Attributes
+    ----------
+    model : str
+        JSBSim model under ``aircraft/`` (default ``"hv"``).
+    drag, lift, pitch_moment : float
+        Multiplicative scales on the total CD, CL and Cm (``aero/scale/*`` in the XML), 0.5-1.5.
+    weight_lb : float or None
+        Landing weight, lb; None = the model's own weight (215,000 lb for hv).  Extra (or
+        missing) weight goes into a ballast point mass at the CG.
+    """
+
+    model: str = aircraft.DEFAULT_MODEL
+    drag: float = 1.0
+    lift: float = 1.0
+    pitch_moment: float = 1.0
+    weight_lb: float | None = None
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.model, str) or not self.model:
+            raise ValueError(f"model must be a non-empty model name, got {self.model!r}")
+        for name in ("drag", "lift", "pitch_moment"):
+            _check_range(name, getattr(self, name), *SCALE_RANGE)
+        if self.weight_lb is not None:
+            _check_range("weight_lb", self.weight_lb, *WEIGHT_RANGE_LB)
+
+    def perturbed(self, **scales: float) -> Vehicle:
+        """A copy with some aero scales (``drag``, ``lift``, ``pitch_moment``) or weight changed.
+
+        Examples
+        --------
+        >>> Vehicle().perturbed(drag=1.11, lift=0.99, pitch_moment=1.13).drag
+        1.11
+        """
+        allowed = {"drag", "lift", "pitch_moment", "weight_lb"}
+        unknown = set(scales) - allowed
+        if unknown:
+            raise ValueError(f"unknown perturbation {sorted(unknown)}; allowed {sorted(allowed)}")
+        return replace(self, **scales)
+
+    def scales(self) -> dict[str, float]:
+        """``{"drag": .., "lift": .., "pitch_moment": ..}``."""
+        return {"drag": self.drag, "lift": self.lift, "pitch_moment": self.pitch_moment}
