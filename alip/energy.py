@@ -40,12 +40,8 @@ from alip.iloads import ILoads
 from alip.polar import HB_GRID, MACH_GRID, SPEEDBRAKE_MAX_DEG, TrimmedPolar
 from alip.vehicle import VehicleData
 
-__all__ = ["EnergySolution", "solve_energy", "SPEEDBRAKE_RATE_DPS", "GEAR_DEPLOY_TIME_S", "STEPS"]
+__all__ = ["EnergySolution", "solve_energy", "STEPS"]
 
-#: Speedbrake actuator rate assumed between the steep-glide setting and the final setting, deg/s.
-SPEEDBRAKE_RATE_DPS = 10.0
-#: Landing-gear extension time (fraction 0 -> 1, drag scales with it), s.
-GEAR_DEPLOY_TIME_S = 3.0
 #: RK4 steps per segment: pre-flare line, circle, exponential (in x) and final flare (in h).
 STEPS = (4, 30, 30, 30)
 #: Heights of the steep-glide speedbrake nodes between h_start and h_flare.
@@ -327,8 +323,8 @@ def solve_energy(
         area=vehicle.wing_area_ft2,
         span=vehicle.span_ft,
         mac=vehicle.mac_height_above_gear_ft,
-        sb_rate=SPEEDBRAKE_RATE_DPS,
-        gear_time=GEAR_DEPLOY_TIME_S,
+        sb_rate=vehicle.speedbrake_rate_dps,
+        gear_time=vehicle.gear_deploy_time_s,
     )
     p = np.array([values[n] for n in _P])
     traj, newton, res_fn = _compiled(key, polar)

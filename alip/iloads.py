@@ -36,7 +36,7 @@ class ILoadSpec:
 #: docs/alip.md gives the measured feasible share of the box.
 ILOAD_SPECS: tuple[ILoadSpec, ...] = (
     ILoadSpec(
-        "qbar_ref_psf", "dynamic pressure held on the steep glide", "psf", 305.0, 270.0, 340.0
+        "qbar_ref_psf", "dynamic pressure held on the steep glide", "psf", 305.0, 290.0, 340.0
     ),
     ILoadSpec(
         "v_land_keas",
@@ -44,9 +44,9 @@ ILOAD_SPECS: tuple[ILoadSpec, ...] = (
         "KEAS",
         195.0,
         180.0,
-        210.0,
+        200.0,
     ),
-    ILoadSpec("gamma_steep_deg", "steep (outer) glide-slope angle", "deg", -20.0, -22.0, -17.0),
+    ILoadSpec("gamma_steep_deg", "steep (outer) glide-slope angle", "deg", -20.0, -21.0, -19.0),
     ILoadSpec(
         "x_zero_ft",
         "steep glide-slope aim point (ground intercept)",
@@ -55,11 +55,11 @@ ILOAD_SPECS: tuple[ILoadSpec, ...] = (
         -8500.0,
         -6500.0,
     ),
-    ILoadSpec("h_flare_ft", "open-loop pre-flare altitude", "ft", 2000.0, 1800.0, 2400.0),
+    ILoadSpec("h_flare_ft", "open-loop pre-flare altitude", "ft", 2000.0, 1850.0, 2400.0),
     ILoadSpec(
-        "h_cloop_ft", "closed-loop circular flare altitude (tangency)", "ft", 1700.0, 1500.0, 1750.0
+        "h_cloop_ft", "closed-loop circular flare altitude (tangency)", "ft", 1700.0, 1500.0, 1800.0
     ),
-    ILoadSpec("r_flare_ft", "circular flare radius", "ft", 26000.0, 24000.0, 34000.0),
+    ILoadSpec("r_flare_ft", "circular flare radius", "ft", 26000.0, 25000.0, 34000.0),
     ILoadSpec("sigma_ft", "exponential decay distance", "ft", 920.0, 600.0, 1400.0),
     ILoadSpec("gamma_shallow_deg", "shallow (inner) glide-slope angle", "deg", -1.5, -2.0, -1.0),
     ILoadSpec("x_aim_ft", "shallow glide-slope aim point", "ft", 1000.0, 500.0, 1500.0),
@@ -142,6 +142,20 @@ class ILoads:
     def nominal(cls) -> ILoads:
         """The nominal (Shuttle light-weight) i-load set."""
         return cls(**{s.name: s.nominal for s in ILOAD_SPECS})
+
+    @classmethod
+    def sobol(cls, n: int, seed: int) -> list[ILoads]:
+        """``n`` scrambled-Sobol i-load sets spread over the bounds (seeded, deterministic)."""
+        from scipy.stats import qmc
+
+        b = np.array([[s.lo, s.hi] for s in ILOAD_SPECS])
+        with np.errstate(all="ignore"):
+            import warnings
+
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", UserWarning)  # n need not be a power of 2
+                u = qmc.Sobol(d=len(b), scramble=True, seed=seed).random(n)
+        return [cls.from_vector(x) for x in qmc.scale(u, b[:, 0], b[:, 1])]
 
     # ----------------------------------------------------------------- conversions
     @classmethod

@@ -8,7 +8,7 @@ import time
 import numpy as np
 
 from alip.atmosphere import KT_PER_FPS, density_ratio, keas_from_qbar
-from alip.energy import SPEEDBRAKE_RATE_DPS, solve_energy
+from alip.energy import solve_energy
 from alip.errors import ILoadsError, InfeasibleILoads
 from alip.geometry import build_geometry
 from alip.iloads import ILoads
@@ -80,7 +80,7 @@ def solve(iloads: ILoads, vehicle: VehicleData | None = None) -> Reference:
     schedule = SpeedbrakeSchedule(
         steep_deg=energy.steep_deg,
         final_deg=energy.final_deg,
-        rate_dps=SPEEDBRAKE_RATE_DPS,
+        rate_dps=vehicle.speedbrake_rate_dps,
         steep_h_ft=tuple(float(h) for h in energy.steep_h_ft),
         steep_setting_deg=tuple(float(s) for s in energy.steep_speedbrake_deg),
     )

@@ -7,6 +7,7 @@ trimmed drag polar ALIP integrates.
 
 from __future__ import annotations
 
+import dataclasses
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from functools import lru_cache
@@ -102,6 +103,9 @@ class VehicleData:
         Structural-frame x of the CG and of the aerodynamic reference point (AERORP), in.
     mac_height_above_gear_ft : float
         Height of the AERORP above the main-gear contact point at zero pitch (used for h/b).
+    gear_deploy_time_s, speedbrake_rate_dps : float
+        Gear extension time (s) and speedbrake actuator rate (deg/s), from the FCS properties
+        ``fcs/gear-deploy-time-s`` and ``fcs/speedbrake-rate-dps``.
     tables : dict
         ``{"CL_basic": Table, ...}``, see docs/INTERFACES.md §1.
     """
@@ -115,6 +119,8 @@ class VehicleData:
     x_aero_ref_in: float
     mac_height_above_gear_ft: float
     tables: dict[str, Table] = field(repr=False)
+    gear_deploy_time_s: float = 3.0
+    speedbrake_rate_dps: float = 10.0
 
     @property
     def mass_slug(self) -> float:
@@ -125,17 +131,7 @@ class VehicleData:
         """The same vehicle at another weight, lb (must be positive)."""
         if not weight_lb > 0:
             raise ValueError(f"weight_lb must be > 0, got {weight_lb}")
-        return VehicleData(
-            self.name,
-            float(weight_lb),
-            self.wing_area_ft2,
-            self.span_ft,
-            self.chord_ft,
-            self.x_cg_in,
-            self.x_aero_ref_in,
-            self.mac_height_above_gear_ft,
-            self.tables,
-        )
+        return dataclasses.replace(self, weight_lb=float(weight_lb))
 
     @classmethod
     def from_model(
@@ -160,7 +156,10 @@ class VehicleData:
         gear_z = _main_gear_z_in(root)
         mac_height = (aero_ref[2] - gear_z) / 12.0 if gear_z is not None else 10.0
         tables = _aero_tables(root, path)
+        fcs_props = _declared_properties(root.find("flight_control"))
         return cls(
+            gear_deploy_time_s=fcs_props.get("fcs/gear-deploy-time-s", 3.0),
+            speedbrake_rate_dps=fcs_props.get("fcs/speedbrake-rate-dps", 10.0),
             name=path.stem,
             weight_lb=weight,
             wing_area_ft2=area,
@@ -203,6 +202,20 @@ def _location(parent: ET.Element, name: str, path: Path) -> tuple[float, float, 
             scale = _LENGTH_TO_FT[loc.get("unit", "IN").upper()] * 12.0
             return tuple(float(loc.find(a).text) * scale for a in ("x", "y", "z"))  # type: ignore[return-value]
     raise VehicleDataError(f'{path}: missing <location name="{name}"> in <{parent.tag}>')
+
+
+def _declared_properties(parent: ET.Element | None) -> dict[str, float]:
+    """``<property value="...">name</property>`` declarations directly inside ``parent``."""
+    out: dict[str, float] = {}
+    if parent is None:
+        return out
+    for prop in parent.findall("property"):
+        if prop.get("value") is not None and prop.text:
+            try:
+                out[prop.text.strip()] = float(prop.get("value"))
+            except ValueError:
+                continue
+    return out
 
 
 def _main_gear_z_in(root: ET.Element) -> float | None:

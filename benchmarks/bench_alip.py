@@ -12,16 +12,8 @@ import statistics
 import time
 
 import numpy as np
-from scipy.stats import qmc
 
 import alip
-
-
-def sobol_iloads(n: int, seed: int) -> list[alip.ILoads]:
-    """``n`` scrambled-Sobol i-load sets inside :meth:`alip.ILoads.bounds`."""
-    b = np.array(list(alip.ILoads.bounds().values()))
-    u = qmc.Sobol(d=len(b), scramble=True, seed=seed).random(n)
-    return [alip.ILoads.from_vector(x) for x in qmc.scale(u, b[:, 0], b[:, 1])]
 
 
 def main() -> None:
@@ -31,7 +23,7 @@ def main() -> None:
     args = parser.parse_args()
     alip.solve(alip.ILoads.nominal())  # build the casadi functions once (not timed)
     times, reasons = [], collections.Counter()
-    for il in sobol_iloads(args.n, args.seed):
+    for il in alip.ILoads.sobol(args.n, args.seed):
         t0 = time.perf_counter()
         try:
             alip.solve(il)
