@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import alip
 from alip.atmosphere import G_FPS2
@@ -150,3 +152,17 @@ def test_solution_is_deterministic(nominal_reference):
     again = alip.solve(alip.ILoads.nominal())
     assert again.touchdown == nominal_reference.touchdown
     assert again.speedbrake == nominal_reference.speedbrake
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.lists(st.floats(0.0, 1.0), min_size=13, max_size=13))
+def test_in_bounds_iloads_solve_or_raise_infeasible_only(u):
+    b = np.array(list(alip.ILoads.bounds().values()))
+    il = alip.ILoads.from_vector(b[:, 0] + np.array(u) * (b[:, 1] - b[:, 0]))
+    try:
+        ref = alip.solve(il)
+    except alip.InfeasibleILoads as exc:
+        assert exc.condition and str(exc)
+        return
+    assert np.isfinite(ref.touchdown.x_ft)
+    assert ref.touchdown.v_keas == pytest.approx(il.v_land_keas, abs=1e-2)
