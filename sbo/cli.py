@@ -12,6 +12,8 @@ one-line message. TOML layout (every section and key optional; unknown keys are 
     [search]     starts, steps, lr, momentum, clamp, duplicate_tol, threads
     [stop]       tolerances = {output = tol, ...}, patience, min_improvement, repeat_tol
     [objective]  targets = {...}, scales = {...}, weights = {...}, alpha
+    [problem]    for run.problem = "module:function" or "cmd:<command>": inputs, outputs, nominal,
+                 ... (passed to :func:`sbo.plugins.load_problem`)
 """
 
 from __future__ import annotations
@@ -37,7 +39,7 @@ from sbo.config import (
 
 __all__ = ["RunPlan", "build_parser", "parse"]
 
-_SECTIONS = ("run", "loop", "hyper", "train", "tuning", "search", "stop", "objective")
+_SECTIONS = ("run", "problem", "loop", "hyper", "train", "tuning", "search", "stop", "objective")
 
 
 @dataclass(frozen=True)
@@ -85,6 +87,7 @@ class RunPlan:
     objective: ObjectiveSettings
     resume: bool = False
     overwrite: bool = False
+    problem_config: dict[str, Any] = field(default_factory=dict)
 
     @property
     def out_dir(self) -> Path:
@@ -118,7 +121,8 @@ def build_parser() -> argparse.ArgumentParser:
     a(
         "--problem",
         help="landing | an analytic problem (landing-like, quadratic, branin, "
-        "rosenbrock, ...) | module:function (a Python callable)",
+        "rosenbrock, ...) | module:function (a Python callable; [problem] in the config gives "
+        "inputs/outputs) | cmd:COMMAND (external program exchanging JSON)",
     )
     a("--initial", type=_positive_int, metavar="N", help="initial Sobol design size (default 400)")
     a("--iterations", type=_positive_int, metavar="N", help="max surrogate iterations (default 30)")
@@ -225,5 +229,10 @@ def parse(argv: Sequence[str] | None = None) -> RunPlan:
     if args.resume and args.overwrite:
         raise ConfigError("--resume and --overwrite exclude each other")
     return RunPlan(
-        run=run, loop=loop, objective=objective, resume=args.resume, overwrite=args.overwrite
+        run=run,
+        loop=loop,
+        objective=objective,
+        resume=args.resume,
+        overwrite=args.overwrite,
+        problem_config=dict(data.get("problem", {})),
     )

@@ -47,13 +47,17 @@ def build_problem(plan: RunPlan) -> Any:
         return get_problem(name)
     if ":" in name:
         try:
-            from sbo.plugins import CallableProblem
+            from sbo.plugins import load_problem
         except ImportError as exc:
             raise ConfigError(f"user problems need sbo.plugins: {exc}") from None
         try:
-            return CallableProblem(name)
+            return load_problem(name, **plan.problem_config)
         except Exception as exc:  # noqa: BLE001 - any failure to load is a config error
             raise ConfigError(f"cannot load problem {name!r}: {exc}") from None
+    if plan.problem_config:
+        raise ConfigError(
+            f"[problem] settings apply to module:function / cmd: problems, not {name!r}"
+        )
     raise ConfigError(
         f"unknown problem {name!r}; use landing, one of {sorted(PROBLEMS)}, or module:function"
     )
@@ -131,6 +135,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         if loop_cfg.stop.tolerances is None and getattr(problem, "default_tolerances", None):
             stop = dataclasses.replace(loop_cfg.stop, tolerances=dict(problem.default_tolerances))
             loop_cfg = loop_cfg.replace(stop=stop)
+        unknown = sorted(set(loop_cfg.stop.tolerances or {}) - set(problem.output_names))
+        if unknown:
+            raise ConfigError(
+                f"stop.tolerances name unknown outputs {unknown}; known: {problem.output_names}"
+            )
         from sbo.evaluator import EvaluatorError, make_evaluator
 
         try:

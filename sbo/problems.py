@@ -142,9 +142,11 @@ class LandingLike(AnalyticProblem):
     """13 inputs, 3 outputs shaped like the landing problem, with a known zero-loss optimum.
 
     Inputs are the 13 i-load names with their DESIGN.md boxes; with ``u`` the input normalised
-    to [0, 1] and ``u*`` a fixed interior point, each output is
-    ``y_i = t_i + s_i * (A_i . (u - u*) + B_i . sin(pi (u - u*))^2)`` -- smooth, nonlinear,
-    equal to the target at ``u*`` (loss 0) and a few scales away at the box centre.
+    to [0, 1] and ``u*`` a fixed interior point, sink rate and velocity are
+    ``y_i = t_i + s_i * (A_i . (u - u*) + B_i . sin(pi (u - u*))^2)`` and downrange is
+    ``t_3 - s_3 * sum_j c_j (u_j - u*_j)^2`` -- it reaches its target only at ``u*`` (as in the
+    paper, where the downrange target cannot be reached and the optimiser maximises it). Smooth,
+    nonlinear, with the unique zero-loss optimum ``u*`` and a loss of ~0.8 at the box centre.
     """
 
     name = "landing-like"
@@ -194,12 +196,14 @@ class LandingLike(AnalyticProblem):
     def __init__(self, delay_s: float = 0.0) -> None:
         super().__init__(delay_s)
         self._a, self._b, self._u_star = _landing_like_coefficients()
+        self._c = 4.0 * np.abs(self._a).mean(axis=0)
         self.optimum = self.bounds[:, 0] + self._u_star * np.ptp(self.bounds, axis=1)
 
     def f(self, x: np.ndarray) -> np.ndarray:
         u = (x - self.bounds[:, 0]) / np.ptp(self.bounds, axis=1)
         du = u - self._u_star
         z = self._a @ du + self._b @ np.sin(math.pi * du) ** 2
+        z[2] = -np.sum(self._c * du**2)
         return np.asarray(self.targets) + np.asarray(self.scales) * z
 
 
