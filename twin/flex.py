@@ -168,3 +168,41 @@ class FlexMode:
     def moment_lbft(self, qbar_psf: float, area_ft2: float, chord_ft: float) -> float:
         """Aeroelastic pitching moment on the rigid body, lb ft (nose up positive)."""
         return qbar_psf * area_ft2 * chord_ft * self.p.cm_de_per_rad * self.equivalent_elevon_rad()
+
+
+class NotchFilter:
+    """Discrete bending (notch) filter for a sensed signal, Tustin with pre-warping.
+
+    ``H(s) = (s^2 + w^2) / (s^2 + 2 zeta_d w s + w^2)``: removes the bending frequency ``w`` from
+    the gyro / accelerometer signals (the Shuttle FCS carried such filters, vehicle-data.md S13)
+    at ~5 deg of phase lag at the rigid-body loop frequencies (~3 rad/s).
+    """
+
+    __slots__ = ("b0", "b1", "b2", "a1", "a2", "x1", "x2", "y1", "y2")
+
+    def __init__(self, freq_hz: float, dt_s: float, zeta_d: float = 0.5) -> None:
+        w = 2.0 * math.pi * freq_hz
+        k = w / math.tan(w * dt_s / 2.0)  # pre-warped bilinear constant
+        a0 = k * k + 2.0 * zeta_d * w * k + w * w
+        self.b0 = (k * k + w * w) / a0
+        self.b1 = 2.0 * (w * w - k * k) / a0
+        self.b2 = self.b0
+        self.a1 = 2.0 * (w * w - k * k) / a0
+        self.a2 = (k * k - 2.0 * zeta_d * w * k + w * w) / a0
+        self.x1 = self.x2 = self.y1 = self.y2 = 0.0
+
+    def reset(self, value: float) -> None:
+        """Start in steady state at ``value`` (unit DC gain)."""
+        self.x1 = self.x2 = self.y1 = self.y2 = value
+
+    def __call__(self, x: float) -> float:
+        y = (
+            self.b0 * x
+            + self.b1 * self.x1
+            + self.b2 * self.x2
+            - self.a1 * self.y1
+            - self.a2 * self.y2
+        )
+        self.x2, self.x1 = self.x1, x
+        self.y2, self.y1 = self.y1, y
+        return y

@@ -16,12 +16,13 @@ import aircraft
 from twin.constants import (
     CONTROL_EVERY,
     FDM_DT_S,
+    G_FPS2,
     KT_PER_FPS,
     RHO0_SLUG_FT3,
     model_geometry,
 )
 from twin.disturbances import TURBULENCE_LEVELS, Disturbances
-from twin.flex import FlexMode
+from twin.flex import FlexMode, NotchFilter
 from twin.guidance import Tracker
 from twin.slosh import Slosh
 from twin.touchdown import LOG_COLUMNS, FlightLog, Touchdown
@@ -149,8 +150,6 @@ class _Flight:
         self.weight_lb = self.geo.weight_lb if v.weight_lb is None else float(v.weight_lb)
         fdm["inertia/pointmass-weight-lbs[1]"] = self.weight_lb - self.geo.weight_lb
         d = self.dist
-        fdm["atmosphere/wind-north-fps"] = -d.headwind_kt * _FPS_PER_KT
-        fdm["atmosphere/wind-east-fps"] = d.crosswind_kt * _FPS_PER_KT
         fdm["simulation/randomseed"] = d.seed
         sev = TURBULENCE_LEVELS[d.turbulence]
         if sev:
@@ -244,6 +243,9 @@ class _Flight:
         flex = FlexMode(dist.flex_params) if dist.flex else None
         slosh = Slosh(dist.slosh_params) if dist.slosh else None
         alpha0, de0 = self._trim(fdm, flex, slosh)
+        # steady wind (set after the initial conditions: run_ic resets it); runway heading north
+        fdm["atmosphere/wind-north-fps"] = -dist.headwind_kt * _FPS_PER_KT
+        fdm["atmosphere/wind-east-fps"] = dist.crosswind_kt * _FPS_PER_KT
         tracker = Tracker(ref, FDM_DT_S * CONTROL_EVERY, de0)
         pm = fdm.get_property_manager()
 
@@ -271,6 +273,7 @@ class _Flight:
         n_q = node("velocities/q-rad_sec")
         n_r = node("velocities/r-rad_sec")
         n_nz = node("accelerations/Nz")
+        n_qdot = node("accelerations/qdot-rad_sec2")
         n_fwz = node("forces/fwz-aero-lbs")
         n_fbx_a = node("forces/fbx-aero-lbs")
         n_fbx_g = node("forces/fbx-gear-lbs")
@@ -298,6 +301,11 @@ class _Flight:
         i_struct = [i for i, t in enumerate(types) if t == "STRUCTURE"]
 
         ax, bz = self.geo.main_gear_offset_ft()
+        notch_q = NotchFilter(self.dist.flex_params.freq_hz, FDM_DT_S * CONTROL_EVERY)
+        notch_nz = NotchFilter(self.dist.flex_params.freq_hz, FDM_DT_S * CONTROL_EVERY)
+        notch_q.reset(0.0)
+        notch_nz.reset(n_nz.get_double_value())
+        l_acc = (self.geo.cg_x_in - self.dist.flex_params.accel_x_in) / 12.0
         s_ref, c_ref = self.geo.wing_area_ft2, self.geo.chord_ft
         lift_scale = self.vehicle.lift
         lat0 = n_lat.get_double_value()
@@ -391,7 +399,9 @@ class _Flight:
                     break
                 # ------------------------------------------------ flex, slosh, sensors
                 q_meas = q
-                nz_meas = nz
+                # normal accelerometer at the forward station (near the elevon centre of
+                # percussion): sees nz + l q'/g, which removes the elevon's non-minimum phase
+                nz_meas = nz + l_acc * n_qdot.get_double_value() / G_FPS2
                 m_ext = 0.0
                 if flex is not None:
                     q_mod = flex.modal_force(
@@ -400,8 +410,8 @@ class _Flight:
                         -n_fbz_g.get_double_value(),
                     )
                     flex.step(q_mod, dt_c)
-                    q_meas += flex.pitch_rate_error_rad_s()
-                    nz_meas += flex.nz_error_g()
+                    q_meas = notch_q(q_meas + flex.pitch_rate_error_rad_s())
+                    nz_meas = notch_nz(nz_meas + flex.nz_error_g())
                     m_ext += flex.moment_lbft(qbar, s_ref, c_ref)
                 if slosh is not None:
                     fx = (
@@ -415,7 +425,7 @@ class _Flight:
                 elev, sb, gear, ail, rud = tracker.update(
                     x_g,
                     h_g if td is None else 0.0,
-                    hdot_g,
+                    hdot,
                     vg,
                     vt,
                     keas,
@@ -452,6 +462,8 @@ class _Flight:
                             theta * _R2D,
                             nz,
                             tracker.nz_cmd,
+                            nz_meas,
+                            q_meas * _R2D,
                             n_elev.get_double_value(),
                             n_sb.get_double_value(),
                             tracker.sb_ref,

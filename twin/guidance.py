@@ -9,8 +9,10 @@ Outer loop (after SSV ``AutolandGuidance`` ALGNCZ, approach-and-landing.md §7),
 * final flare (h <= h_final_flare): track hdot_ref = hdot_final - h / tau (ALIP's law) with
   dnz = K_FF (hdot_ref - hdot) + d(hdot_ref)/dt / g,
 
-with HERR = h_ref(x) - h and HDOTER = hdot_ref - hdot of the main gear (ALIP's reference point),
-hdot_ref = V_g tan(gamma_ref(x)).  The command is limited to ``DNZ_LIMIT_G``.
+with HERR = h_ref(x) - h of the main gear (ALIP's reference point) and HDOTER = hdot_ref - hdot,
+hdot_ref = V_g tan(gamma_ref(x)).  The sink-rate feedback uses the CG's hdot, not the gear's: the
+main gear sits 12 ft behind/below the CG, so its hdot answers a pitch-up first by going down
+(non-minimum phase), which destabilises a fast path loop.  The command is limited to ``DNZ_LIMIT_G``.
 
 Inner loop (the DAP): total load factor n_c = cos(gamma)/cos(phi) + dnz becomes a pitch-rate
 command q_c = K_N (n_c - n_z) + g dnz / V (steady pull-up rate), and the elevon a PI on the rate
@@ -46,12 +48,12 @@ H_ERR_INT_SAT_FT = 50.0
 DNZ_LIMIT_G = 1.0
 FF_LEAD_S = 0.6
 # Final flare: hdot tracking, g per ft/s.
-K_FF = 0.03
+K_FF = 0.02
 # Inner loop at the design dynamic pressure.
 Q0_PSF = 150.0
-K_N = 0.5  # rad/s per g
-K_Q = 2.0  # deg elevon per deg/s pitch-rate error
-K_QI = 2.0  # deg elevon per deg pitch-rate error integral
+K_N = 0.35  # rad/s per g
+K_Q = 1.4  # deg elevon per deg/s pitch-rate error
+K_QI = 0.6  # deg elevon per deg pitch-rate error integral
 # Speedbrake on the steep glide.
 K_SB = 2.0  # deg per kt
 K_SBI = 0.2  # deg per kt s

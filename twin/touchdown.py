@@ -30,6 +30,8 @@ LOG_COLUMNS = (
     "theta_deg",
     "nz_g",
     "nz_cmd_g",
+    "nz_sensed_g",
+    "q_sensed_dps",
     "elevon_deg",
     "speedbrake_deg",
     "speedbrake_ref_deg",
