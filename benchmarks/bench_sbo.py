@@ -1,0 +1,99 @@
+"""Benchmark of the SBO engine: per-iteration overhead and evaluation throughput.
+
+* Overhead: train a fresh surrogate + run the batch input search (100 starts x 500 steps) on
+  400 and 500 points of the 13-input, 3-output ``landing-like`` problem; median of ``--reps``.
+  Goal: <= 2 s per iteration on 2 cores.
+* Throughput: evaluations per second of a problem that sleeps ``--delay`` s per call
+  (a stand-in for a simulation), serially and with 2 worker processes. Goal: >= 1.8x.
+  ``--landing`` measures the real landing problem (ALIP + twin) instead.
+
+Usage: ``python benchmarks/bench_sbo.py [--reps 5] [--delay 0.1] [--tasks 40] [--landing]``
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+
+import numpy as np
+
+
+def overhead(n_points: int, reps: int, hyper=None) -> dict[str, float]:
+    from sbo.config import LoopConfig
+    from sbo.problems import LandingLike
+    from sbo.search import InputSearch, sobol
+    from sbo.surrogate import Surrogate
+
+    cfg = LoopConfig()
+    p = LandingLike()
+    X = sobol(n_points, p.bounds, 0)
+    Y = np.array([p.f(x) for x in X])
+    obj = p.default_objective()
+    train, search = [], []
+    for r in range(reps):
+        t0 = time.perf_counter()
+        s = Surrogate(hyper or cfg.hyper, cfg.train).fit(X, Y, seed=r)
+        t1 = time.perf_counter()
+        InputSearch(cfg.search).run(s, obj, p.bounds, seed=r, exclude=X)
+        t2 = time.perf_counter()
+        train.append(t1 - t0)
+        search.append(t2 - t1)
+    return {"train_s": statistics.median(train), "search_s": statistics.median(search)}
+
+
+def throughput(problem, workers: int, n_tasks: int) -> float:
+    from sbo.evaluator import Task, make_evaluator
+    from sbo.search import sobol
+
+    X = sobol(n_tasks, problem.bounds, 1)
+    tasks = [Task(f"initial/{i:06d}", tuple(x)) for i, x in enumerate(X)]
+    ev = make_evaluator(workers=workers)
+    try:
+        list(ev.run(problem, tasks[:workers]))  # warm-up: start workers, ship the problem
+        t0 = time.perf_counter()
+        n = sum(1 for _ in ev.run(problem, tasks))
+        return n / (time.perf_counter() - t0)
+    finally:
+        ev.close()
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--reps", type=int, default=5)
+    ap.add_argument("--delay", type=float, default=0.1, help="sleep per evaluation, s")
+    ap.add_argument("--tasks", type=int, default=40)
+    ap.add_argument("--landing", action="store_true", help="throughput of the real landing problem")
+    args = ap.parse_args()
+
+    import torch
+
+    print(f"# bench_sbo  (torch {torch.__version__}, intra-op threads in fit/search: 1)")
+    print("\n## per-iteration overhead (13 inputs, 3 outputs; median of", args.reps, "runs)\n")
+    print("| points | train s | search s (100 x 500) | total s | goal <= 2 s |")
+    print("|---:|---:|---:|---:|:---:|")
+    for n in (400, 500):
+        o = overhead(n, args.reps)
+        tot = o["train_s"] + o["search_s"]
+        ok = "yes" if tot <= 2.0 else "no"
+        print(f"| {n} | {o['train_s']:.2f} | {o['search_s']:.2f} | {tot:.2f} | {ok} |")
+
+    if args.landing:
+        from sbo.landing import LandingProblem
+
+        problem, label = LandingProblem(), "landing (ALIP + twin)"
+    else:
+        from sbo.problems import LandingLike
+
+        problem, label = LandingLike(delay_s=args.delay), f"landing-like, {args.delay} s sleep"
+    print(f"\n## evaluation throughput ({label}; {args.tasks} tasks)\n")
+    print("| workers | evaluations / s | speed-up | goal >= 1.8x |")
+    print("|---:|---:|---:|:---:|")
+    base = throughput(problem, 1, args.tasks)
+    print(f"| 1 | {base:.2f} | 1.00 | |")
+    two = throughput(problem, 2, args.tasks)
+    print(f"| 2 | {two:.2f} | {two / base:.2f} | {'yes' if two / base >= 1.8 else 'no'} |")
+
+
+if __name__ == "__main__":
+    main()
