@@ -361,6 +361,9 @@ class Store:
         Refuse to open (``StoreError``) when the directory has less free space than this.
     busy_timeout_s : float
         How long a write waits for another run's writer on the same file.
+    overwrite : bool
+        Delete this run's evaluations, metadata and fingerprint first (``--overwrite``). Done
+        under the run lock, so a run still in progress elsewhere is refused, never erased.
 
     Raises
     ------
@@ -381,6 +384,7 @@ class Store:
         create: bool = True,
         min_free_bytes: int = _DEFAULT_MIN_FREE,
         busy_timeout_s: float = 30.0,
+        overwrite: bool = False,
     ) -> None:
         if not isinstance(run_id, str) or not run_id:
             raise StoreError(f"run_id must be a non-empty string, got {run_id!r}")
@@ -393,7 +397,7 @@ class Store:
         try:
             self._preflight(create, min_free_bytes)
             self._acquire_lock()
-            self._open(create, busy_timeout_s, fp_text)
+            self._open(create, busy_timeout_s, fp_text, overwrite)
         except BaseException:
             self._release()
             raise
@@ -457,7 +461,9 @@ class Store:
         except OSError as exc:
             raise StoreError(f"cannot write lock file {lock}: {_os_message(exc)}") from exc
 
-    def _open(self, create: bool, busy_timeout_s: float, fp_text: str | None) -> None:
+    def _open(
+        self, create: bool, busy_timeout_s: float, fp_text: str | None, overwrite: bool
+    ) -> None:
         try:
             conn = sqlite3.connect(
                 str(self.path),
@@ -493,6 +499,11 @@ class Store:
                 row = cur.execute(
                     "SELECT fingerprint FROM runs WHERE run_id=?", (self.run_id,)
                 ).fetchone()
+                if row is not None and overwrite:
+                    for table in ("evaluations", "meta", "runs"):
+                        cur.execute(f"DELETE FROM {table} WHERE run_id=?", (self.run_id,))
+                    row = None
+                    create = True
                 now = time.time()
                 if row is None:
                     if not create:

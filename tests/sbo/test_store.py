@@ -230,6 +230,22 @@ def test_incompatible_fingerprint_names_every_difference(tmp_path):
         assert store.fingerprint == FP
 
 
+def test_overwrite_clears_only_this_run_and_respects_the_lock(tmp_path):
+    path = tmp_path / "s.sqlite"
+    with Store(path, run_id="a", fingerprint=FP) as a, Store(path, run_id="b") as b:
+        a.add(rec(1, run_id="a"))
+        a.put_meta("m", 1)
+        b.add(rec(1, run_id="b"))
+        with pytest.raises(StoreLockedError):
+            Store(path, run_id="a", overwrite=True)
+        assert len(a) == 1
+    other = dict(FP, bounds=[[5.0, 6.0], [0.0, 1.0]])
+    with Store(path, run_id="a", fingerprint=other, overwrite=True) as a:
+        assert len(a) == 0 and a.get_meta("m") is None and a.fingerprint == other
+    with Store(path, run_id="b", create=False) as b:
+        assert len(b) == 1
+
+
 def test_fingerprint_diff_missing_and_extra_keys():
     diffs = fingerprint_diff({"a": 1, "b": [1, 2]}, {"b": [1, 3], "c": True})
     assert any(d.startswith("a:") and "missing" in d for d in diffs)
