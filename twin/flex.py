@@ -116,6 +116,8 @@ class FlexMode:
         "_phi_acc",
         "_slope_el",
         "_inv_m",
+        "_h",
+        "_phi_mat",
     )
 
     def __init__(self, params: FlexParams) -> None:
@@ -132,6 +134,17 @@ class FlexMode:
         self.eta = 0.0
         self.eta_dot = 0.0
         self.eta_ddot = 0.0
+        self._h = -1.0
+        self._phi_mat = (0.0, 0.0, 0.0, 0.0)
+
+    def _transition(self, h_s: float) -> tuple[float, float, float, float]:
+        """Cached exact transition matrix of the free oscillator over ``h_s``."""
+        if h_s != self._h:
+            a, b = oscillator_step(1.0, 0.0, 0.0, self._w, self._z, h_s)
+            c, d = oscillator_step(0.0, 1.0, 0.0, self._w, self._z, h_s)
+            self._phi_mat = (a, c, b, d)  # x' = a x + c v ; v' = b x + d v
+            self._h = h_s
+        return self._phi_mat
 
     def modal_force(self, lift_lbf: float, elevon_lift_lbf: float, gear_up_lbf: float) -> float:
         """Generalised force Q, lbf: lift (total, up), its elevon part, gear force (up)."""
@@ -150,7 +163,12 @@ class FlexMode:
     def step(self, q_lbf: float, h_s: float) -> None:
         """Advance by ``h_s`` under the generalised force ``q_lbf`` (held over the step)."""
         u = q_lbf * self._inv_m
-        self.eta, self.eta_dot = oscillator_step(self.eta, self.eta_dot, u, self._w, self._z, h_s)
+        a, c, b, d = self._transition(h_s)
+        xp = u / (self._w * self._w)
+        dx = self.eta - xp
+        v = self.eta_dot
+        self.eta = xp + a * dx + c * v
+        self.eta_dot = b * dx + d * v
         self.eta_ddot = u - 2.0 * self._z * self._w * self.eta_dot - self._w * self._w * self.eta
 
     def pitch_rate_error_rad_s(self) -> float:

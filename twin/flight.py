@@ -327,6 +327,7 @@ class _Flight:
         step = 0
         status, reason = "", ""
         t = 0.0
+        run = fdm.run
         while True:
             if step % CONTROL_EVERY == 0:
                 t = step * FDM_DT_S
@@ -475,14 +476,18 @@ class _Flight:
                             float(tracker.phase),
                         )
                     )
-            fdm.run()
+            run()
             step += 1
             # ---------------------------------------------------- every FDM step: contacts, NaN
+            # fast path: airborne and no contact force (a NaN force is != 0 and falls through)
+            f_gear = n_fbz_g.get_double_value()
+            if td is None and f_gear == 0.0:
+                continue
             h_now = n_h.get_double_value()
-            if h_now != h_now:
+            if h_now != h_now or f_gear != f_gear:
                 status, reason = "diverged", f"NaN state at t={step * FDM_DT_S:.2f} s"
                 break
-            if n_fbz_g.get_double_value() != 0.0:
+            if f_gear != 0.0:
                 hit = [names[i] for i in i_struct if wow_nodes[i].get_double_value() > 0.5]
                 if hit:
                     theta_d = n_theta.get_double_value() * _R2D

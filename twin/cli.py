@@ -1,0 +1,176 @@
+"""``python -m twin``: plan with ALIP, fly the twin, print the touchdown table (or JSON).
+
+Exit codes: 0 landed ``ok``; 1 any other status (``infeasible``, ``crashed``, ...); 2 bad input
+(malformed or out-of-range i-loads or options: one line naming the field, no traceback).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+from typing import Any
+
+from twin.disturbances import TURBULENCE_LEVELS, Disturbances
+from twin.vehicle import Vehicle
+
+__all__ = ["main", "parse_aero"]
+
+_AERO_KEYS = ("drag", "lift", "pitch_moment")
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> None:  # one line, exit 2
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+def parse_aero(text: str) -> dict[str, float]:
+    """Parse ``drag=1.11,lift=0.99,pitch_moment=1.13`` (any subset) into a dict of floats.
+
+    Raises
+    ------
+    ValueError
+        Naming the offending item (unknown key, not a number, repeated key).
+    """
+    out: dict[str, float] = {}
+    for item in text.split(","):
+        item = item.strip()
+        if not item:
+            continue
+        if "=" not in item:
+            raise ValueError(
+                f"--aero: item {item!r} is not key=value (keys {', '.join(_AERO_KEYS)})"
+            )
+        key, _, value = item.partition("=")
+        key = key.strip()
+        if key not in _AERO_KEYS:
+            raise ValueError(f"--aero: unknown key {key!r} (allowed {', '.join(_AERO_KEYS)})")
+        if key in out:
+            raise ValueError(f"--aero: key {key!r} given twice")
+        try:
+            v = float(value)
+        except ValueError:
+            raise ValueError(f"--aero: {key}={value.strip()!r} is not a number") from None
+        if not math.isfinite(v):
+            raise ValueError(f"--aero: {key}={value.strip()!r} is not finite")
+        out[key] = v
+    return out
+
+
+def _table(ref: Any, td: Any) -> str:
+    rows = [
+        ("status", td.status, ""),
+        ("reason", td.reason or "-", ""),
+        ("sink rate", f"{td.sink_rate_fps:.2f}", "ft/s"),
+        ("horizontal velocity", f"{td.horizontal_velocity_kt:.1f}", "kt"),
+        ("downrange", f"{td.downrange_ft:.0f}", "ft"),
+        ("equivalent airspeed", f"{td.keas:.1f}", "KEAS"),
+        ("pitch / alpha", f"{td.pitch_deg:.1f} / {td.alpha_deg:.1f}", "deg"),
+        ("max load factor", f"{td.nz_max_g:.2f}", "g"),
+        ("bounced", str(td.bounced), ""),
+        ("time", f"{td.time_s:.1f}", "s"),
+        ("wall", f"{td.wall_s * 1e3:.0f}", "ms"),
+    ]
+    if ref is not None:
+        t = ref.touchdown
+        rows.append(
+            (
+                "ALIP prediction",
+                f"{t.v_keas:.1f} KEAS, x {t.x_ft:.0f} ft, hdot {t.hdot_fps:.1f} ft/s",
+                "",
+            )
+        )
+    w = max(len(r[0]) for r in rows)
+    return "\n".join(f"{k:<{w}}  {v} {u}".rstrip() for k, v, u in rows)
+
+
+def _build_parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="python -m twin", description=__doc__.splitlines()[0])
+    p.add_argument("--iloads", default="nominal", help="'nominal' or a JSON/TOML i-load file")
+    p.add_argument(
+        "--aero", default="", help="aero scales, e.g. drag=1.11,lift=0.99,pitch_moment=1.13"
+    )
+    p.add_argument("--weight", type=float, default=None, help="landing weight, lb")
+    p.add_argument("--no-flex", action="store_true", help="rigid airframe")
+    p.add_argument("--no-slosh", action="store_true", help="no propellant slosh")
+    p.add_argument("--wind", type=float, default=0.0, help="headwind, kt (negative = tailwind)")
+    p.add_argument("--crosswind", type=float, default=0.0, help="crosswind from the left, kt")
+    p.add_argument("--turbulence", default="none", choices=sorted(TURBULENCE_LEVELS))
+    p.add_argument("--seed", type=int, default=0, help="turbulence seed")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument("--log", default=None, metavar="CSV", help="write the flight log")
+    p.add_argument(
+        "--plot", default=None, metavar="PNG", help="draw the flight (and a CSV beside it)"
+    )
+    return p
+
+
+def _check_target(path: str | None, flag: str) -> None:
+    if path is not None and not Path(path).resolve().parent.is_dir():
+        raise ValueError(f"{flag}: directory {str(Path(path).parent)!r} does not exist")
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point; returns the exit code."""
+    args = _build_parser().parse_args(argv)
+    import alip
+    from alip.cli import load_iloads_arg
+
+    try:
+        iloads = load_iloads_arg(args.iloads)
+        scales = parse_aero(args.aero)
+        vehicle = Vehicle(weight_lb=args.weight, **scales)
+        dist = Disturbances(
+            flex=not args.no_flex,
+            slosh=not args.no_slosh,
+            headwind_kt=args.wind,
+            crosswind_kt=args.crosswind,
+            turbulence=args.turbulence,
+            seed=args.seed,
+        )
+        _check_target(args.log, "--log")
+        _check_target(args.plot, "--plot")
+    except (ValueError, OSError) as exc:
+        print(f"python -m twin: error: {exc}", file=sys.stderr)
+        return 2
+    try:
+        ref = alip.solve(iloads, vehicle=_vehicle_data(alip, vehicle))
+    except alip.InfeasibleILoads as exc:
+        out = {
+            "status": "infeasible",
+            "reason": str(exc),
+            "condition": getattr(exc, "condition", ""),
+        }
+        for k in ("sink_rate_fps", "horizontal_velocity_kt", "downrange_ft"):
+            out[k] = None
+        print(json.dumps(out) if args.json else f"status  infeasible\nreason  {exc}")
+        return 1
+    from twin.flight import fly
+
+    td = fly(ref, vehicle=vehicle, disturbances=dist, log=bool(args.log or args.plot))
+    if args.log and td.log is not None:
+        td.log.to_csv(args.log)
+    if args.plot and td.log is not None:
+        from twin.plot import plot_flight
+
+        plot_flight(ref, td, args.plot)
+    if args.json:
+        d = td.to_dict()
+        d["alip"] = {
+            "v_keas": ref.touchdown.v_keas,
+            "x_ft": ref.touchdown.x_ft,
+            "hdot_fps": ref.touchdown.hdot_fps,
+        }
+        print(json.dumps(d))
+    else:
+        print(_table(ref, td))
+    return 0 if td.status == "ok" else 1
+
+
+def _vehicle_data(alip: Any, vehicle: Vehicle) -> Any:
+    """ALIP's vehicle data for the flown weight (aero scales are unknown to the planner)."""
+    if vehicle.weight_lb is None:
+        return None
+    return alip.load_vehicle(vehicle.model).with_weight(vehicle.weight_lb)
