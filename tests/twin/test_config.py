@@ -1,0 +1,114 @@
+"""Validation of the frozen configuration dataclasses and of the --aero parser."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+import twin
+from twin.cli import parse_aero
+from twin.vehicle import SCALE_RANGE
+
+
+def test_defaults_and_perturbed():
+    v = twin.Vehicle()
+    assert v.scales() == {"drag": 1.0, "lift": 1.0, "pitch_moment": 1.0}
+    p = v.perturbed(drag=1.11, lift=0.99, pitch_moment=1.13)
+    assert (p.drag, p.lift, p.pitch_moment) == (1.11, 0.99, 1.13)
+    assert v.drag == 1.0  # frozen original untouched
+    with pytest.raises(ValueError, match="unknown perturbation"):
+        v.perturbed(cd=1.1)
+
+
+@given(st.floats(allow_nan=True, allow_infinity=True))
+def test_scale_validation(x):
+    lo, hi = SCALE_RANGE
+    if math.isfinite(x) and lo <= x <= hi:
+        assert twin.Vehicle(drag=x).drag == x
+    else:
+        with pytest.raises(ValueError, match="drag"):
+            twin.Vehicle(drag=x)
+
+
+@given(st.floats(-100, 100))
+def test_wind_validation(w):
+    if abs(w) <= 40:
+        assert twin.Disturbances(headwind_kt=w).headwind_kt == w
+    else:
+        with pytest.raises(ValueError, match=r"headwind_kt.*\[-40"):
+            twin.Disturbances(headwind_kt=w)
+
+
+@pytest.mark.parametrize(
+    "kwargs, field",
+    [
+        ({"flex": 1}, "flex"),
+        ({"turbulence": "extreme"}, "turbulence"),
+        ({"seed": -1}, "seed"),
+        ({"seed": 1.5}, "seed"),
+        ({"crosswind_kt": float("nan")}, "crosswind_kt"),
+    ],
+)
+def test_disturbance_errors_name_the_field(kwargs, field):
+    with pytest.raises(ValueError, match=field):
+        twin.Disturbances(**kwargs)
+
+
+def test_weight_and_mode_params_validation():
+    with pytest.raises(ValueError, match="weight_lb"):
+        twin.Vehicle(weight_lb=50_000.0)
+    with pytest.raises(ValueError, match="freq_hz"):
+        twin.FlexParams(freq_hz=50.0)
+    with pytest.raises(ValueError, match="mass_lb"):
+        twin.SloshParams(mass_lb=5000.0)
+
+
+@given(
+    st.dictionaries(
+        st.sampled_from(["drag", "lift", "pitch_moment"]),
+        st.floats(0.5, 1.5, allow_nan=False),
+    )
+)
+def test_parse_aero_roundtrip(d):
+    text = ",".join(f"{k}={v!r}" for k, v in d.items())
+    assert parse_aero(text) == d
+
+
+@pytest.mark.parametrize(
+    "text, msg",
+    [
+        ("drag", "not key=value"),
+        ("cd=1.1", "unknown key 'cd'"),
+        ("drag=abc", "not a number"),
+        ("drag=1,drag=1.1", "twice"),
+        ("lift=inf", "not finite"),
+    ],
+)
+def test_parse_aero_errors(text, msg):
+    with pytest.raises(ValueError, match=msg):
+        parse_aero(text)
+
+
+def test_import_does_not_start_jsbsim():
+    import subprocess
+    import sys
+
+    code = "import sys, twin; print('jsbsim' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"
+
+
+def test_timing_constants_come_from_the_xml():
+    import xml.etree.ElementTree as ET
+
+    import aircraft
+
+    root = ET.parse(aircraft.model_path("hv")).getroot()
+    props = {p.text.strip(): float(p.get("value")) for p in root.iter("property") if p.get("value")}
+    assert twin.GEAR_DEPLOY_TIME_S == props["fcs/gear-deploy-time-s"]
+    assert twin.SPEEDBRAKE_RATE_DPS == props["fcs/speedbrake-rate-dps"]
+    assert 1.0 <= twin.GEAR_DEPLOY_TIME_S <= 10.0
+    assert 5.0 <= twin.SPEEDBRAKE_RATE_DPS <= 20.0
