@@ -266,12 +266,7 @@ class Loop:
         """
         if self._stop_reason is not None:
             return []
-        tasks = []
-        if NOMINAL_KEY not in self._records:
-            tasks.append(_task(NOMINAL_KEY, self.nominal))
-        for j, x in enumerate(self.design):
-            if initial_key(j) not in self._records:
-                tasks.append(_task(initial_key(j), x))
+        tasks = self.ask_initial()
         if tasks:
             return tasks
         if self._pending is not None:
@@ -300,6 +295,16 @@ class Loop:
         self._stop_reason = reason
         self._put_meta("stop_reason", reason)
         return []
+
+    def ask_initial(self) -> list:
+        """The nominal and initial-design tasks not yet told (cheap; trains nothing)."""
+        tasks = []
+        if NOMINAL_KEY not in self._records:
+            tasks.append(_task(NOMINAL_KEY, self.nominal))
+        for j, x in enumerate(self.design):
+            if initial_key(j) not in self._records:
+                tasks.append(_task(initial_key(j), x))
+        return tasks
 
     def tell(self, task, outcome: Outcome) -> EvaluationRecord:
         """Record the outcome of an asked task (stored immediately when there is a store)."""
@@ -335,31 +340,29 @@ class Loop:
 
             self.evaluator = make_evaluator()
         n0 = self.config.n_initial + 1
-        bar_init = tqdm(total=n0, desc="initial design", disable=not self.progress, leave=True)
+        done0 = sum(1 for k in self._records if k == NOMINAL_KEY or k.startswith("initial/"))
+        quiet = not self.progress
+        bar_init = tqdm(total=n0, initial=done0, desc="initial design", disable=quiet)
         bar_iter = None
         try:
             while True:
-                tasks = self.ask()
-                if not tasks:
-                    break
-                initial = tasks[0].key == NOMINAL_KEY or tasks[0].key.startswith("initial/")
-                if initial:
-                    bar_init.n = n0 - len(tasks)
-                    bar_init.refresh()
-                elif bar_iter is None:
-                    bar_init.n = n0
+                if bar_iter is None and len(self.ask_initial()) == 0:
                     bar_init.close()
                     bar_iter = tqdm(
                         total=self.config.max_iterations,
                         initial=self.iterations_done,
                         desc="iterations",
-                        disable=not self.progress,
+                        disable=quiet,
                     )
+                    bar_iter.set_postfix_str(f"best={self._best_loss():.4g} (training)")
+                tasks = self.ask()
+                if not tasks:
+                    break
+                bar = bar_init if bar_iter is None else bar_iter
                 for task, outcome in self.evaluator.run(self.problem, tasks):
                     self.tell(task, outcome)
-                    bar = bar_init if initial else bar_iter
-                    bar.update(1)
                     bar.set_postfix(best=f"{self._best_loss():.4g}", refresh=False)
+                    bar.update(1)
         finally:
             bar_init.close()
             if bar_iter is not None:
