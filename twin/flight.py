@@ -370,6 +370,12 @@ class _Flight:
                         "diverged",
                         f"load factor {nz:.2f} g out of [-1, 3.5] at t={t:.1f} s",
                     )
+                elif td is None and tracker.phase == 2 and alpha_deg > 28.0:
+                    status, reason = (
+                        "no_touchdown",
+                        f"stalled {h_g:.0f} ft above the runway in the final flare "
+                        f"(alpha {alpha_deg:.1f} deg, {keas:.0f} KEAS): energy exhausted",
+                    )
                 elif td is None and (alpha_deg > 28.0 or alpha_deg < -12.0):
                     status, reason = (
                         "diverged",

@@ -15,13 +15,15 @@ def nominal_reference() -> alip.Reference:
     return alip.solve(alip.ILoads.nominal())
 
 
+NOMINAL = twin.Vehicle()
+ON = twin.Disturbances()
+OFF = twin.Disturbances.off()
+
+
 @cache
-def flight(vehicle: twin.Vehicle = twin.Vehicle(), dist: twin.Disturbances = twin.Disturbances()):
+def flight(vehicle: twin.Vehicle = NOMINAL, dist: twin.Disturbances = ON):
     """Cached nominal-reference flight (frozen dataclasses are hashable)."""
     return twin.fly(nominal_reference(), vehicle=vehicle, disturbances=dist, log=True)
-
-
-OFF = twin.Disturbances.off()
 
 
 @pytest.fixture(scope="session")

@@ -1,0 +1,110 @@
+"""Every flight ends in one status with a reason: constructed failing configurations."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+import twin
+import twin.guidance
+from tests.twin.conftest import OFF, nominal_reference
+
+
+class Proxy:
+    """A stand-in that overrides some attributes of another object."""
+
+    def __init__(self, base, **over):
+        self._base = base
+        self.__dict__.update(over)
+
+    def __getattr__(self, name):
+        return getattr(self._base, name)
+
+
+def test_energy_starved_vehicle_strikes_its_tail():
+    td = twin.fly(nominal_reference(), vehicle=twin.Vehicle(drag=1.5), disturbances=OFF)
+    assert td.status == "crashed"
+    assert "tail strike" in td.reason
+    assert math.isnan(td.sink_rate_fps)
+
+
+def test_lift_deficit_loses_control():
+    td = twin.fly(nominal_reference(), vehicle=twin.Vehicle(lift=0.5), disturbances=OFF)
+    assert td.status == "diverged"
+    assert "angle of attack" in td.reason
+
+
+def test_unstable_gains_diverge(monkeypatch):
+    monkeypatch.setattr(twin.guidance, "K_N", 2.0)
+    td = twin.fly(nominal_reference(), disturbances=OFF)
+    assert td.status == "diverged"
+    assert "deg" in td.reason or " g " in td.reason
+
+
+def test_nan_state_is_caught(monkeypatch):
+    orig = twin.guidance.Tracker.update
+
+    def poisoned(self, *args):
+        out = orig(self, *args)
+        return (math.nan, *out[1:]) if args[1] < 5000.0 else out
+
+    monkeypatch.setattr(twin.guidance.Tracker, "update", poisoned)
+    td = twin.fly(nominal_reference(), disturbances=OFF)
+    assert td.status == "diverged"
+    assert "NaN" in td.reason
+
+
+def test_hard_landing_is_a_crash():
+    ref = nominal_reference()
+    hard = Proxy(ref, iloads=Proxy(ref.iloads, hdot_final_fps=-12.0))  # flare aims at 12 ft/s
+    td = twin.fly(hard, disturbances=OFF)
+    assert td.status == "crashed"
+    assert "sink rate" in td.reason and "structural limit" in td.reason
+
+
+def test_climbing_flare_is_no_touchdown():
+    ref = nominal_reference()
+    floaty = Proxy(ref, iloads=Proxy(ref.iloads, hdot_final_fps=4.0))
+    td = twin.fly(floaty, disturbances=OFF)
+    assert td.status == "no_touchdown", td.reason
+    assert td.reason
+
+
+def test_timeout():
+    ref = nominal_reference()
+    short = Proxy(ref, touchdown=Proxy(ref.touchdown, time_s=-15.0))  # 7.5 s allowed
+    td = twin.fly(short, disturbances=OFF)
+    assert td.status == "timeout"
+    assert td.time_s == pytest.approx(7.5, abs=0.1)
+
+
+def test_exceptions_become_error_status():
+    td = twin.fly(object())
+    assert td.status == "error"
+    assert "AttributeError" in td.reason
+    with pytest.raises(TypeError):
+        twin.fly(nominal_reference(), vehicle="hv")
+
+
+def test_touchdown_validates_status():
+    with pytest.raises(ValueError, match="status"):
+        twin.Touchdown("landed", "")
+    d = twin.Touchdown("timeout", "x").to_dict()
+    assert d["sink_rate_fps"] is None and "log" not in d
+
+
+def test_deterministic_and_seeded():
+    ref = nominal_reference()
+    dist = twin.Disturbances(turbulence="moderate", crosswind_kt=5.0, seed=7)
+    a = twin.fly(ref, disturbances=dist)
+    b = twin.fly(ref, disturbances=dist)
+    c = twin.fly(
+        ref, disturbances=twin.Disturbances(turbulence="moderate", crosswind_kt=5.0, seed=8)
+    )
+    da, db, dc = (x.to_dict() for x in (a, b, c))
+    for d in (da, db, dc):
+        d.pop("wall_s")
+    assert a.status == "ok", a.reason
+    assert da == db  # bit-identical
+    assert da != dc
