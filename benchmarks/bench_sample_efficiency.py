@@ -1,0 +1,314 @@
+"""Sample efficiency: the surrogate loop against Sobol search, BoTorch GP and CMA-ES.
+
+Run (the study in docs/benchmarks.md)::
+
+    python benchmarks/bench_sample_efficiency.py                       # landing problem, 5 seeds
+    python benchmarks/bench_sample_efficiency.py --problem landing-like --initial 100 \\
+        --iterations 20 --seeds 3 --no-figures                         # quick analytic run
+
+Protocol (DESIGN.md, "Benchmark protocol"). Per seed, in one store file (``--out``/store.sqlite,
+one run ``seed<k>`` per seed):
+
+1. the nominal and the scrambled-Sobol initial design of ``--initial`` points are evaluated once
+   (by :class:`sbo.Loop`, keys ``nominal``/``initial/*``, ``--workers`` processes) and shared by
+   every method: the dominant cost is paid once per seed;
+2. ours: :class:`sbo.Loop` runs ``--iterations`` surrogate iterations (keys ``iter/*``) with the
+   product's default LoopConfig except that the goal and no-improvement stops are disabled so
+   every method gets the same budget (a loop that stops because its proposal repeats keeps its
+   best, flat);
+3. every baseline continues from the same initial records for the same budget, one query per
+   iteration, keys ``baseline/<method>/*``, source ``baseline``
+   (:func:`sbo.baselines.run_baseline`).
+
+Then curves (best loss so far against queries after the initial design) are computed from the
+stored records and summarised (:mod:`sbo.baselines.curves`): best loss after k queries mean ±
+std over seeds, the paper's speed-up at the level Sobol search reaches after ``--n-speedup``
+queries, the final loss reduction against the nominal, and wall time per method (proposal +
+simulation, excluding the shared initial design). Results go to ``--out``/sample_efficiency.json
+and, unless ``--no-figures``, to docs/figures/sample_efficiency.{json,csv,png}
+(scripts/sample_efficiency_figures.py). A re-run with ``--resume`` reuses every stored evaluation.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import json
+import math
+import shutil
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from sbo.baselines import make_baseline, run_baseline
+from sbo.baselines.curves import curves_from_records, summarize
+from sbo.config import LoopConfig, SearchConfig, StopConfig, TuningConfig, to_dict
+from sbo.loop import Loop, derive_seed, initial_key
+from sbo.store import Store, fingerprint_of
+
+ROOT = Path(__file__).resolve().parents[1]
+METHODS = ("ours", "sobol", "botorch", "cmaes")
+
+
+def build_problem(name: str) -> Any:
+    """``landing`` (i-loads -> ALIP -> twin) or an analytic problem of :mod:`sbo.problems`."""
+    if name == "landing":
+        from sbo.landing import LandingProblem
+
+        return LandingProblem()
+    from sbo.problems import get_problem
+
+    return get_problem(name)
+
+
+def loop_config(args: argparse.Namespace, seed: int) -> LoopConfig:
+    """The product's LoopConfig with the benchmark's sizes; goal/no-improvement stops off."""
+    base = LoopConfig()
+    return base.replace(
+        n_initial=args.initial,
+        max_iterations=args.iterations,
+        seed=seed,
+        failure_policy=args.failure_policy,
+        tuning=TuningConfig(
+            **{**base.tuning.__dict__, **({} if args.trials is None else {"n_trials": args.trials})}
+        ),
+        search=SearchConfig(
+            **{
+                **base.search.__dict__,
+                **({} if args.starts is None else {"starts": args.starts}),
+                **({} if args.steps is None else {"steps": args.steps}),
+            }
+        ),
+        stop=StopConfig(tolerances=None, patience=0, repeat_tol=base.stop.repeat_tol),
+    )
+
+
+def baseline_options(name: str, args: argparse.Namespace, seed: int) -> dict[str, Any]:
+    """Seed and options of one baseline for one repetition."""
+    if name == "sobol":  # continue the loop's own initial-design sequence
+        return {"seed": derive_seed(seed, -1, "initial"), "skip": args.initial}
+    if name == "botorch":
+        return {
+            "seed": derive_seed(seed, -1, "baseline/botorch"),
+            "failure_policy": args.failure_policy,
+        }
+    if name == "cmaes":
+        return {"seed": derive_seed(seed, -1, "baseline/cmaes"), "sigma0": args.sigma0}
+    raise ValueError(f"unknown method {name!r}")
+
+
+def _initial_done(loop: Loop) -> bool:
+    keys = {r.key for r in loop.records}
+    return "nominal" in keys and all(initial_key(j) in keys for j in range(loop.config.n_initial))
+
+
+def _drive(loop: Loop, evaluator: Any, initial: bool) -> None:
+    """Ask/evaluate/tell the loop through its initial design (initial=True) or to its end."""
+    while not (initial and _initial_done(loop)):
+        tasks = loop.ask()
+        if not tasks:
+            return
+        for task, outcome in evaluator.run(loop.problem, tasks):
+            loop.tell(task, outcome)
+
+
+def run_seed(args, problem, objective, store_path: Path, seed: int, evaluator, log) -> dict:
+    """Initial design, ours and every baseline for one seed; wall times per method."""
+    fp = fingerprint_of(
+        problem,
+        objective=objective.to_dict(),
+        n_initial=args.initial,
+        failure_policy=args.failure_policy,
+        **(problem.fingerprint_extra() if hasattr(problem, "fingerprint_extra") else {}),
+    )
+    walls: dict[str, float] = {}
+    with Store(store_path, run_id=f"seed{seed}", fingerprint=fp) as store:
+        stored = store.get_meta("bench/wall_s", {}) or {}
+        loop = Loop(problem, objective, loop_config(args, seed), store=store)
+        t0 = time.perf_counter()
+        _drive(loop, evaluator, initial=True)
+        walls["initial"] = stored.get("initial", 0.0) + (time.perf_counter() - t0)
+        log(f"seed {seed}: initial design ({args.initial} + nominal) {walls['initial']:.1f} s")
+        for m in args.methods:
+            t0 = time.perf_counter()
+            if m == "ours":
+                _drive(loop, evaluator, initial=False)
+            else:
+                base = make_baseline(m, len(problem.input_names), **baseline_options(m, args, seed))
+                run_baseline(
+                    problem,
+                    objective,
+                    base,
+                    store.records(),
+                    args.iterations,
+                    store=store,
+                    evaluator=evaluator,
+                    seed=seed,
+                )
+            walls[m] = stored.get(m, 0.0) + (time.perf_counter() - t0)
+            store.put_meta("bench/wall_s", {**stored, **walls})
+            log(f"seed {seed}: {m:<8} {walls[m]:8.1f} s")
+        records = store.records()
+    sims = {
+        m: sum(r.wall_s for r in records if r.key.startswith(p))
+        for m, p in (("ours", "iter/"), *((b, f"baseline/{b}/") for b in METHODS[1:]))
+    }
+    res = curves_from_records(records, objective, args.iterations, args.methods)
+    res["wall_s"] = walls
+    res["simulate_s"] = sims
+    res["stop_reason"] = loop.stop_reason
+    return res
+
+
+def _fmt(x: float | None, spec: str = ".4f") -> str:
+    return "—" if x is None or (isinstance(x, float) and not math.isfinite(x)) else format(x, spec)
+
+
+def table(summary: dict, per_seed: list[dict], methods: list[str]) -> str:
+    """The Markdown result table."""
+    ks, n = summary["ks"], summary["n"]
+    head = [
+        "method",
+        *[f"best@{k}" for k in ks],
+        f"q→Sobol@{n} (mean curve)",
+        "speed-up",
+        "per-seed speed-up (median, reached)",
+        "reduction vs nominal",
+        "wall s/seed (median)",
+    ]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for m in methods:
+        e = summary["methods"][m]
+        cells = [m]
+        cells += [f"{_fmt(e['best_at'][k]['mean'])} ± {_fmt(e['best_at'][k]['std'])}" for k in ks]
+        sp = e.get("speedup_mean_curve", {})
+        q = sp.get("q_method")
+        cells.append(f"{'—' if q is None else q} (Sobol: {sp.get('q_reference')})")
+        cells.append(_fmt(sp.get("ratio"), ".1f") + "×" if sp.get("ratio") else "—")
+        ps = e.get("speedup_per_seed", {})
+        cells.append(f"{_fmt(ps.get('median'), '.1f')}× ({ps.get('reached')}/{len(per_seed)})")
+        red = e["reduction_vs_nominal"]
+        cells.append(f"{_fmt(red['mean'], '.1f')} ± {_fmt(red['std'], '.1f')} %")
+        walls = sorted(s["wall_s"].get(m, math.nan) for s in per_seed)
+        cells.append(_fmt(float(np.median(walls)), ".1f"))
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def load_figures_module():
+    """scripts/sample_efficiency_figures.py as a module (scripts/ is not a package)."""
+    path = ROOT / "scripts" / "sample_efficiency_figures.py"
+    spec = importlib.util.spec_from_file_location("sample_efficiency_figures", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--problem", default="landing", help="landing | landing-like | quadratic | ...")
+    p.add_argument("--seeds", type=int, default=5, help="repetitions (seeds 0..N-1)")
+    p.add_argument("--initial", type=int, default=400, help="Sobol initial-design size")
+    p.add_argument("--iterations", type=int, default=30, help="queries per method after it")
+    p.add_argument(
+        "--methods", default=",".join(METHODS), help="comma list of " + ",".join(METHODS)
+    )
+    p.add_argument("--workers", type=int, default=2, help="processes evaluating the simulations")
+    p.add_argument("--failure-policy", default="exclude", choices=("exclude", "penalty"))
+    p.add_argument("--sigma0", type=float, default=0.05, help="CMA-ES step size (unit cube)")
+    p.add_argument("--trials", type=int, default=None, help="override Optuna trials of ours")
+    p.add_argument("--starts", type=int, default=None, help="override search starts of ours")
+    p.add_argument("--steps", type=int, default=None, help="override search steps of ours")
+    p.add_argument("--n-speedup", type=int, default=30, help="Sobol horizon of the speed-up level")
+    p.add_argument(
+        "--out", default=None, help="directory (default runs/sample_efficiency/<problem>)"
+    )
+    p.add_argument("--resume", action="store_true", help="reuse the store in --out")
+    p.add_argument("--figures", default=str(ROOT / "docs" / "figures"), help="figure directory")
+    p.add_argument("--no-figures", action="store_true", help="do not write docs/figures")
+    args = p.parse_args(argv)
+    args.methods = [m.strip() for m in args.methods.split(",") if m.strip()]
+    unknown = sorted(set(args.methods) - set(METHODS))
+    if unknown or not args.methods:
+        p.error(f"--methods: unknown {unknown}; known {METHODS}")
+    if args.seeds < 1 or args.initial < 2 or args.iterations < 1:
+        p.error("--seeds >= 1, --initial >= 2 and --iterations >= 1 are required")
+    args.out = Path(args.out or ROOT / "runs" / "sample_efficiency" / args.problem)
+    return args
+
+
+def main(argv: list[str] | None = None) -> dict:
+    from sbo.evaluator import make_evaluator
+
+    args = parse_args(argv)
+    problem = build_problem(args.problem)
+    objective = problem.default_objective()
+    store_path = args.out / "store.sqlite"
+    if store_path.exists() and not args.resume:
+        for f in args.out.glob("store.sqlite*"):
+            f.unlink() if f.is_file() else shutil.rmtree(f)
+    args.out.mkdir(parents=True, exist_ok=True)
+
+    def log(msg: str) -> None:
+        print(f"[{time.strftime('%H:%M:%S')}] {msg}", file=sys.stderr, flush=True)
+
+    t_all = time.perf_counter()
+    per_seed = []
+    with make_evaluator(workers=args.workers) as evaluator:
+        for seed in range(args.seeds):
+            per_seed.append(run_seed(args, problem, objective, store_path, seed, evaluator, log))
+    wall_all = time.perf_counter() - t_all
+    curves = {m: np.stack([s["curves"][m] for s in per_seed]) for m in args.methods}
+    summary = summarize(
+        curves, [s["nominal_loss"] for s in per_seed], reference="sobol", n=args.n_speedup
+    )
+    results = {
+        "command": "python benchmarks/bench_sample_efficiency.py "
+        + " ".join(sys.argv[1:] if argv is None else argv),
+        "problem": args.problem,
+        "seeds": list(range(args.seeds)),
+        "n_initial": args.initial,
+        "iterations": args.iterations,
+        "methods": args.methods,
+        "failure_policy": args.failure_policy,
+        "sigma0": args.sigma0,
+        "loop_config": {k: v for k, v in to_dict(loop_config(args, 0)).items() if k != "seed"},
+        "wall_s_total": wall_all,
+        "summary": summary,
+        "per_seed": per_seed,
+        "store": str(store_path),
+        "date_utc": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
+    }
+    text = json.dumps(results, default=_json_default, indent=1, allow_nan=True)
+    (args.out / "sample_efficiency.json").write_text(text)
+    print(
+        f"Sample efficiency on {args.problem!r}: {args.seeds} seeds × ({args.initial} initial "
+        f"+ {args.iterations} queries per method); total wall {wall_all:.0f} s"
+    )
+    print(
+        f"initial best loss {np.mean([s['initial_best'] for s in per_seed]):.4f}, nominal "
+        f"{np.mean([s['nominal_loss'] for s in per_seed]):.4f} (mean over seeds)"
+    )
+    print(table(summary, per_seed, args.methods))
+    if not args.no_figures:
+        figs = load_figures_module()
+        written = figs.write_all(json.loads(text), Path(args.figures))
+        print("wrote " + ", ".join(str(p) for p in written))
+    return results
+
+
+def _json_default(o: Any) -> Any:
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    if isinstance(o, np.generic):
+        return o.item()
+    if hasattr(o, "__dataclass_fields__"):
+        return o.__dict__
+    raise TypeError(f"not JSON-serialisable: {type(o).__name__}")
+
+
+if __name__ == "__main__":
+    main()

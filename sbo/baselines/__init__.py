@@ -1,0 +1,58 @@
+"""Baselines for the sample-efficiency benchmark: Sobol quasi-random search, BoTorch GP, CMA-ES.
+
+Each is a :class:`Baseline` (ask/tell in the unit cube) that continues from the surrogate loop's
+initial data; :func:`run_baseline` drives one against a problem and stores its evaluations with
+source ``"baseline"`` and keys ``"baseline/<method>/%06d"``. :mod:`sbo.baselines.curves` turns
+stored runs into best-loss-so-far curves and the benchmark's summary numbers.
+
+Importing this package imports neither torch nor BoTorch (the GP imports them on first use).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+from sbo.baselines.botorch_gp import BoTorchGP
+from sbo.baselines.cmaes_search import CMAESSearch
+from sbo.baselines.common import (
+    Baseline,
+    baseline_key,
+    initial_records,
+    record_loss,
+    run_baseline,
+    to_physical,
+    to_unit,
+)
+from sbo.baselines.sobol_search import SobolSearch
+
+__all__ = [
+    "BASELINES",
+    "Baseline",
+    "BoTorchGP",
+    "CMAESSearch",
+    "SobolSearch",
+    "baseline_key",
+    "initial_records",
+    "make_baseline",
+    "record_loss",
+    "run_baseline",
+    "to_physical",
+    "to_unit",
+]
+
+#: Baselines by method name (the name used in store keys).
+BASELINES: dict[str, Callable[..., Baseline]] = {
+    SobolSearch.name: SobolSearch,
+    BoTorchGP.name: BoTorchGP,
+    CMAESSearch.name: CMAESSearch,
+}
+
+
+def make_baseline(name: str, d: int, seed: int, **options: Any) -> Baseline:
+    """Instantiate the baseline called ``name`` (one of :data:`BASELINES`)."""
+    try:
+        cls = BASELINES[name]
+    except KeyError:
+        raise ValueError(f"unknown baseline {name!r}; known: {sorted(BASELINES)}") from None
+    return cls(d, seed, **options)

@@ -1,0 +1,206 @@
+"""Sample-efficiency curves and the benchmark's summary numbers (DESIGN.md, benchmark protocol).
+
+A *curve* is the best loss so far against the number of simulation queries made after the shared
+initial design: ``curve[0]`` is the best loss of the initial data (nominal + Sobol design),
+``curve[k]`` the best after ``k`` more queries, shape (budget + 1,). A method that stopped early
+keeps its last best (its curve is flat). Curves of ``S`` seeds stack to (S, budget + 1).
+
+Summary numbers:
+
+* ``band``: mean and sample standard deviation (ddof = 1) over seeds at every k (the figure
+  shades mean ± 0.5 sigma as the paper does);
+* ``queries_to_reach(curve, level)``: the first k with ``curve[k] <= level`` (None if never);
+* ``speedup``: the paper's "0.16 -> 0.13" comparison. The level is what the reference method
+  (Sobol search) reaches after ``n`` queries; the ratio is the queries the reference needs to
+  reach it over the queries the method needs. Computed on the seed-mean curves (the paper's
+  figure) and per seed (its median is reported with how many seeds reached the level);
+* ``reduction_vs_nominal``: ``1 - best / nominal loss``, in percent (the paper's "74 % lower").
+"""
+
+from __future__ import annotations
+
+import math
+import statistics
+from collections.abc import Iterable, Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+from sbo.baselines.common import initial_records, record_loss
+from sbo.objective import Objective
+from sbo.store import EvaluationRecord
+
+__all__ = [
+    "METHOD_PREFIXES",
+    "band",
+    "best_so_far",
+    "curves_from_records",
+    "queries_to_reach",
+    "reduction_vs_nominal",
+    "speedup",
+    "summarize",
+]
+
+#: Store key prefix of each method's queries ("ours" is the surrogate loop).
+METHOD_PREFIXES: dict[str, str] = {
+    "ours": "iter/",
+    "sobol": "baseline/sobol/",
+    "botorch": "baseline/botorch/",
+    "cmaes": "baseline/cmaes/",
+}
+
+
+def best_so_far(initial_best: float, losses: Sequence[float], budget: int) -> np.ndarray:
+    """Best loss after 0..budget queries, shape (budget + 1,); padded flat past ``losses``."""
+    if len(losses) > budget:
+        raise ValueError(f"{len(losses)} losses exceed the budget {budget}")
+    seq = np.full(budget + 1, float(initial_best))
+    if len(losses):
+        seq[1 : len(losses) + 1] = np.asarray(losses, dtype=float)
+        seq[len(losses) + 1 :] = math.inf
+    return np.minimum.accumulate(seq)
+
+
+def curves_from_records(
+    records: Iterable[EvaluationRecord],
+    objective: Objective,
+    budget: int,
+    methods: Sequence[str] = tuple(METHOD_PREFIXES),
+) -> dict[str, Any]:
+    """Curves of one run (one seed) from its stored records.
+
+    Returns
+    -------
+    dict
+        ``nominal_loss`` (float), ``initial_best`` (float), ``n_initial_data`` (int, nominal +
+        design), and ``curves``/``n_queries``/``n_failed``: per method, the curve (budget + 1,),
+        the number of queries it made and how many failed.
+    """
+    records = sorted(records, key=lambda r: r.key)
+    init = initial_records(records)
+    init_losses = [record_loss(r, objective) for r in init]
+    nominal = [record_loss(r, objective) for r in init if r.key == "nominal"]
+    initial_best = min(init_losses, default=math.inf)
+    out: dict[str, Any] = {
+        "nominal_loss": nominal[0] if nominal else math.inf,
+        "initial_best": initial_best,
+        "n_initial_data": len(init),
+        "curves": {},
+        "n_queries": {},
+        "n_failed": {},
+    }
+    for m in methods:
+        prefix = METHOD_PREFIXES.get(m, f"baseline/{m}/")
+        own = [r for r in records if r.key.startswith(prefix)][:budget]
+        out["curves"][m] = best_so_far(
+            initial_best, [record_loss(r, objective) for r in own], budget
+        )
+        out["n_queries"][m] = len(own)
+        out["n_failed"][m] = sum(1 for r in own if not r.ok)
+    return out
+
+
+def band(curves: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Mean and sample std (ddof = 1; 0 for one seed) over seeds of (S, K) curves; each (K,)."""
+    c = np.asarray(curves, dtype=float)
+    mean = c.mean(axis=0)
+    std = c.std(axis=0, ddof=1) if len(c) > 1 else np.zeros(c.shape[1])
+    return mean, std
+
+
+def queries_to_reach(curve: Sequence[float], level: float) -> int | None:
+    """First k with ``curve[k] <= level`` (None when the curve never gets there)."""
+    hits = np.flatnonzero(np.asarray(curve, dtype=float) <= level)
+    return int(hits[0]) if len(hits) else None
+
+
+def speedup(reference: Sequence[float], curve: Sequence[float], n: int) -> dict[str, Any]:
+    """The paper's ratio at the level the reference curve reaches after ``n`` queries.
+
+    Returns ``level``, ``q_reference`` (queries the reference needs to reach it, <= n),
+    ``q_method`` (None if never) and ``ratio = q_reference / q_method`` (None when undefined:
+    the method never reaches the level, or the reference did not improve on the initial best,
+    so there is nothing to reach).
+    """
+    reference = np.asarray(reference, dtype=float)
+    n = min(int(n), len(reference) - 1)
+    level = float(reference[n])
+    q_ref = queries_to_reach(reference, level)
+    q = queries_to_reach(curve, level)
+    ratio = None
+    if q_ref and q:  # both > 0: the reference improved and the method got there
+        ratio = q_ref / q
+    return {"level": level, "q_reference": q_ref, "q_method": q, "ratio": ratio}
+
+
+def reduction_vs_nominal(nominal_loss: float, best_loss: float) -> float:
+    """``100 (1 - best / nominal)``, percent (nan when the nominal loss is 0 or not finite)."""
+    if not (math.isfinite(nominal_loss) and nominal_loss > 0):
+        return math.nan
+    return 100.0 * (1.0 - best_loss / nominal_loss)
+
+
+def _stat(values: Sequence[float]) -> dict[str, float]:
+    v = [float(x) for x in values]
+    return {
+        "mean": statistics.fmean(v),
+        "std": statistics.stdev(v) if len(v) > 1 else 0.0,
+        "median": statistics.median(v),
+    }
+
+
+def summarize(
+    curves: Mapping[str, np.ndarray],
+    nominal_losses: Sequence[float],
+    ks: Sequence[int] = (5, 10, 20, 30, 50),
+    reference: str = "sobol",
+    n: int = 30,
+) -> dict[str, Any]:
+    """Per-method summary of (S, budget + 1) curves over S seeds.
+
+    Returns
+    -------
+    dict
+        ``ks`` (the k used, those <= budget), ``n`` (the speed-up horizon actually used) and per
+        method: ``best_at`` {k: {mean, std, median}}, ``final`` {mean, std, median},
+        ``reduction_vs_nominal`` {mean, std, median} (percent, per seed then averaged),
+        ``speedup_mean_curve`` (see :func:`speedup` on the seed-mean curves) and
+        ``speedup_per_seed`` {``ratios`` per seed (None: undefined), ``median`` of the defined
+        ones, ``reached`` seeds whose curve reached their own level}.
+    """
+    budget = next(iter(curves.values())).shape[1] - 1
+    ks = [k for k in ks if k <= budget] or [budget]
+    n = min(n, budget)
+    nominal_losses = [float(v) for v in nominal_losses]
+    ref = np.asarray(curves[reference], dtype=float) if reference in curves else None
+    out: dict[str, Any] = {
+        "ks": ks,
+        "n": n,
+        "budget": budget,
+        "reference": reference,
+        "methods": {},
+    }
+    for m, c in curves.items():
+        c = np.asarray(c, dtype=float)
+        entry: dict[str, Any] = {
+            "best_at": {k: _stat(c[:, k]) for k in ks},
+            "final": _stat(c[:, -1]),
+            "reduction_vs_nominal": _stat(
+                [
+                    reduction_vs_nominal(nl, b)
+                    for nl, b in zip(nominal_losses, c[:, -1], strict=True)
+                ]
+            ),
+        }
+        if ref is not None:
+            entry["speedup_mean_curve"] = speedup(ref.mean(axis=0), c.mean(axis=0), n)
+            per = [speedup(r, s, n) for r, s in zip(ref, c, strict=True)]
+            ratios = [p["ratio"] for p in per]
+            defined = [r for r in ratios if r is not None]
+            entry["speedup_per_seed"] = {
+                "ratios": ratios,
+                "median": statistics.median(defined) if defined else None,
+                "reached": sum(1 for p in per if p["q_method"] is not None),
+            }
+        out["methods"][m] = entry
+    return out
