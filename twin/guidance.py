@@ -23,7 +23,9 @@ Speed: the speedbrake holds the reference speed (qbar_ref) on the steep glide ar
 equilibrium setting (PI, after SSV ALGSBC 65 deg + K (EAS - 300)); below h_flare it follows
 ALIP's schedule open loop.  Gear: commanded down at h_gear.  Lateral: wings level on the centre
 line, phi_c = -0.07 deg/ft (y + 5 s ydot) (SSV ALGPHIC shape), aileron PD on roll, rudder yaw
-damper with sideslip feedback.  After main-gear contact: pitch-attitude hold.
+damper with sideslip feedback.  After main-gear contact: pitch-attitude hold.  Below
+h_final_flare the pitch-rate command is limited so that the attitude stays below
+``THETA_MAX_DEG`` (tail-scrape protection: the body flap touches at ~15 deg).
 """
 
 from __future__ import annotations
@@ -48,12 +50,12 @@ H_ERR_INT_SAT_FT = 50.0
 DNZ_LIMIT_G = 1.0
 FF_LEAD_S = 0.6
 # Final flare: hdot tracking, g per ft/s.
-K_FF = 0.02
+K_FF = 0.016
 # Inner loop at the design dynamic pressure.
 Q0_PSF = 150.0
 K_N = 0.35  # rad/s per g
-K_Q = 1.4  # deg elevon per deg/s pitch-rate error
-K_QI = 0.6  # deg elevon per deg pitch-rate error integral
+K_Q = 2.0  # deg elevon per deg/s pitch-rate error
+K_QI = 1.3  # deg elevon per deg pitch-rate error integral
 # Speedbrake on the steep glide.
 K_SB = 2.0  # deg per kt
 K_SBI = 0.2  # deg per kt s
@@ -66,8 +68,9 @@ K_PHI = 1.0  # deg aileron per deg
 K_P = 0.4  # deg aileron per deg/s
 K_R = 1.0  # deg rudder per deg/s
 K_BETA = 1.0  # deg rudder per deg
-# Rollout.
+# Rollout and tail-scrape protection.
 K_THETA = 0.8  # rad/s per rad
+THETA_MAX_DEG = 13.0  # pitch limit below h_final_flare (body flap touches at ~15 deg)
 
 _R2D = 180.0 / math.pi
 _D2R = math.pi / 180.0
@@ -219,6 +222,10 @@ class Tracker:
         else:
             self.nz_cmd = nz_g
             q_c = K_THETA * (self.theta_hold_rad - theta_rad)
+        if phase >= 2:
+            q_lim = K_THETA * (THETA_MAX_DEG * _D2R - theta_rad)
+            if q_c > q_lim:
+                q_c = q_lim
         q_err_deg = (q_rad_s - q_c) * _R2D
         self.elev_int_deg += K_QI * qs * q_err_deg * dt
         self.elev_int_deg = max(-35.0, min(20.0, self.elev_int_deg))

@@ -22,10 +22,20 @@ class Proxy:
         return getattr(self._base, name)
 
 
-def test_energy_starved_vehicle_strikes_its_tail():
+def test_energy_starved_vehicle_lands_hard_and_short():
     td = twin.fly(nominal_reference(), vehicle=twin.Vehicle(drag=1.5), disturbances=OFF)
     assert td.status == "crashed"
-    assert "tail strike" in td.reason
+    assert "sink rate" in td.reason
+    assert td.sink_rate_fps > 9.1 and td.downrange_ft < 500.0 and td.keas < 170.0
+
+
+def test_tail_strike_without_attitude_protection(monkeypatch):
+    monkeypatch.setattr(twin.guidance, "THETA_MAX_DEG", 30.0)
+    ref = nominal_reference()
+    floaty = Proxy(ref, iloads=Proxy(ref.iloads, hdot_final_fps=0.0))  # flare to level flight
+    td = twin.fly(floaty, disturbances=OFF)
+    assert td.status == "crashed"
+    assert "tail strike" in td.reason and "BODY_FLAP_TE" in td.reason
     assert math.isnan(td.sink_rate_fps)
 
 
@@ -63,7 +73,8 @@ def test_hard_landing_is_a_crash():
     assert "sink rate" in td.reason and "structural limit" in td.reason
 
 
-def test_climbing_flare_is_no_touchdown():
+def test_climbing_flare_is_no_touchdown(monkeypatch):
+    monkeypatch.setattr(twin.guidance, "THETA_MAX_DEG", 30.0)
     ref = nominal_reference()
     floaty = Proxy(ref, iloads=Proxy(ref.iloads, hdot_final_fps=4.0))
     td = twin.fly(floaty, disturbances=OFF)
