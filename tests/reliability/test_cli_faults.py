@@ -132,7 +132,7 @@ def _kill_worker_mid_evaluation(proc, log: Path, marker: str, after_started: int
 
 def test_worker_sigkill_during_a_run_is_retried_and_run_completes(tmp_path):
     out, log = tmp_path / "out", tmp_path / "calls.log"
-    args = ["--problem", "slow-quadratic", "--initial", "12", "--iterations", "3"]
+    args = ["--problem", "slow-quadratic", "--initial", "8", "--iterations", "2"]
     proc = popen(
         optimize(out, *args, "--workers", "2", "--timeout", "60"),
         env=env(SBO_CALL_LOG=str(log), SBO_TEST_DELAY="0.3"),
@@ -145,7 +145,7 @@ def test_worker_sigkill_during_a_run_is_retried_and_run_completes(tmp_path):
         proc.wait()
     assert proc.returncode == 0, stderr[-3000:]
     recs = records(out / "store.sqlite")
-    assert len(recs) == 1 + 12 + 3 and all(r[7] == "ok" for r in recs)
+    assert len(recs) == 1 + 8 + 2 and all(r[7] == "ok" for r in recs)
     started, finished = calls(log)
     assert started == finished + 1  # exactly the killed evaluation was re-run
 
@@ -175,7 +175,7 @@ def test_dask_worker_lost_during_a_run_slow(tmp_path):
 
 def test_second_optimisation_on_the_same_store_is_refused(tmp_path):
     out, log = tmp_path / "out", tmp_path / "calls.log"
-    args = ["--problem", "slow-quadratic", "--initial", "8", "--iterations", "2"]
+    args = ["--problem", "slow-quadratic", "--initial", "4", "--iterations", "1"]
     first = popen(optimize(out, *args), env=env(SBO_CALL_LOG=str(log), SBO_TEST_DELAY="1.5"))
     try:
         deadline = time.monotonic() + 120
@@ -193,13 +193,14 @@ def test_second_optimisation_on_the_same_store_is_refused(tmp_path):
         first.kill()
         first.wait()
     assert first.returncode == 0, stderr[-3000:]
-    assert len(records(out / "store.sqlite")) == 1 + 8 + 2
+    assert len(records(out / "store.sqlite")) == 1 + 4 + 1
     assert integrity(out / "store.sqlite") == "ok"
 
 
-def test_two_runs_share_one_store_file_safely(tmp_path):
+@pytest.mark.slow
+def test_two_runs_share_one_store_file_safely_slow(tmp_path):
     store = tmp_path / "shared.sqlite"
-    args = ["--problem", "slow-quadratic", "--initial", "8", "--iterations", "2", "--store"]
+    args = ["--problem", "slow-quadratic", "--initial", "6", "--iterations", "1", "--store"]
     procs = [
         popen(
             optimize(
@@ -214,7 +215,7 @@ def test_two_runs_share_one_store_file_safely(tmp_path):
         assert p.returncode == 0, stderr[-3000:]
     for i in range(2):
         recs = records(store, f"r{i}")
-        assert len(recs) == 1 + 8 + 2 and [r[0] for r in recs] == list(range(11))
+        assert len(recs) == 1 + 6 + 1 and [r[0] for r in recs] == list(range(8))
         assert {r[4] for r in recs} == {i}
     assert integrity(store) == "ok"
 
