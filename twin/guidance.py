@@ -21,7 +21,7 @@ slope both grow with qbar); ``Q0_PSF`` is the design point.
 
 Speed: the speedbrake holds the reference speed (qbar_ref) on the steep glide around ALIP's
 equilibrium setting (PI, after SSV ALGSBC 65 deg + K (EAS - 300)); below h_flare it follows
-ALIP's schedule open loop.  Gear: commanded down at h_gear.  Lateral: wings level on the centre
+ALIP's schedule open loop, joined from the last closed-loop setting by a ramp at ALIP's rate.  Gear: commanded down at h_gear.  Lateral: wings level on the centre
 line, phi_c = -0.07 deg/ft (y + 5 s ydot) (SSV ALGPHIC shape), aileron PD on roll, rudder yaw
 damper with sideslip feedback.  After main-gear contact: pitch-attitude hold.  Below
 h_final_flare the pitch-rate command is limited so that the attitude stays below
@@ -131,6 +131,9 @@ class Tracker:
         self.path_int_g = 0.0
         self.elev_int_deg = float(elevon_trim_deg)
         self.sb_int_deg = 0.0
+        self.sb_offset_deg = 0.0
+        self.sb_last_deg = 0.0
+        self.sb_rate_dps = float(reference.speedbrake.rate_dps)
         self.theta_hold_rad = 0.0
         self.gear_cmd = 0.0
         # last outputs (logged)
@@ -181,6 +184,8 @@ class Tracker:
         phase = self.phase
         if phase == 0 and x_ft >= self.x_flare:
             phase = self.phase = 1
+            # join ALIP's schedule from where the q-bar loop left the panels (ramp at its rate)
+            self.sb_offset_deg = self.sb_last_deg - sb_ref
         if phase == 1 and h_ft <= self.h_final_flare:
             phase = self.phase = 2
 
@@ -238,8 +243,12 @@ class Tracker:
             if 0.0 < sb < SB_MAX_DEG or (sb <= 0.0 and verr > 0) or (sb >= SB_MAX_DEG and verr < 0):
                 self.sb_int_deg += K_SBI * verr * dt
         else:
-            sb = sb_ref
+            off = self.sb_offset_deg
+            step = self.sb_rate_dps * dt
+            self.sb_offset_deg = off - step if off > step else off + step if off < -step else 0.0
+            sb = sb_ref + self.sb_offset_deg
         sb = max(0.0, min(SB_MAX_DEG, sb))
+        self.sb_last_deg = sb
         if h_ft <= self.h_gear:
             self.gear_cmd = 1.0
 

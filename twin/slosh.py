@@ -45,6 +45,9 @@ class SloshParams:
         Damping ratio (0.001-0.5).
     x_in, z_in : float
         Tank (slosh-mass rest) station, structural in (OMS pods ~Xo 1350, Zo 460).
+    travel_ft : float
+        Largest excursion of the slosh mass, ft (half the ~1.2 m screen-bounded compartment);
+        beyond it the liquid lies against the bulkhead (position clamped, outward rate zeroed).
     """
 
     mass_lb: float = 2000.0
@@ -52,9 +55,15 @@ class SloshParams:
     zeta: float = 0.02
     x_in: float = 1350.0
     z_in: float = 460.0
+    travel_ft: float = 2.0
 
     def __post_init__(self) -> None:
-        checks = {"mass_lb": (0.0, 2500.0), "freq_hz": (0.05, 3.0), "zeta": (0.001, 0.5)}
+        checks = {
+            "mass_lb": (0.0, 2500.0),
+            "freq_hz": (0.05, 3.0),
+            "zeta": (0.001, 0.5),
+            "travel_ft": (0.1, 20.0),
+        }
         for name, (lo, hi) in checks.items():
             v = getattr(self, name)
             if not isinstance(v, int | float) or not math.isfinite(v) or not lo <= v <= hi:
@@ -69,7 +78,7 @@ class SloshParams:
 class Slosh:
     """State of the slosh mass during one flight (xi ft forward, xi' ft/s)."""
 
-    __slots__ = ("p", "xi", "xi_dot", "xi_ddot", "_m", "_w1", "_z", "_nz")
+    __slots__ = ("p", "xi", "xi_dot", "xi_ddot", "_m", "_w1", "_z", "_nz", "_travel")
 
     def __init__(self, params: SloshParams) -> None:
         self.p = params
@@ -77,6 +86,7 @@ class Slosh:
         self._w1 = params.omega_1g_rad_s
         self._z = params.zeta
         self._nz = 1.0
+        self._travel = params.travel_ft
         self.xi = 0.0
         self.xi_dot = 0.0
         self.xi_ddot = 0.0
@@ -89,7 +99,7 @@ class Slosh:
         """Start at the equilibrium offset under a steady specific force."""
         w = self.omega(nz_g)
         self._nz = nz_g
-        self.xi = -fx_fps2 / (w * w)
+        self.xi = max(-self._travel, min(self._travel, -fx_fps2 / (w * w)))
         self.xi_dot = 0.0
         self.xi_ddot = 0.0
 
@@ -98,7 +108,13 @@ class Slosh:
         w = self.omega(nz_g)
         self._nz = nz_g
         u = -fx_fps2
-        self.xi, self.xi_dot = oscillator_step(self.xi, self.xi_dot, u, w, self._z, h_s)
+        xi, v = oscillator_step(self.xi, self.xi_dot, u, w, self._z, h_s)
+        lim = self._travel
+        if xi > lim:
+            xi, v = lim, min(v, 0.0)
+        elif xi < -lim:
+            xi, v = -lim, max(v, 0.0)
+        self.xi, self.xi_dot = xi, v
         self.xi_ddot = u - 2.0 * self._z * w * self.xi_dot - w * w * self.xi
 
     def force_x_lbf(self) -> float:

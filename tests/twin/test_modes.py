@@ -130,3 +130,12 @@ def test_notch_filter():
 
 def test_public_names():
     assert set(twin.__all__) >= {"Vehicle", "Disturbances", "Touchdown", "fly"}
+
+
+def test_slosh_stops_at_the_bulkhead():
+    s = Slosh(SloshParams(travel_ft=1.0))
+    s.settle(-0.9 * G, 1.0)  # would sit 1.1 ft forward: the liquid lies against the bulkhead
+    assert s.xi == 1.0
+    for _ in range(50):
+        s.step(-2.0 * G, 1.0, 0.04)
+        assert abs(s.xi) <= 1.0
