@@ -13,12 +13,8 @@ import math
 import types
 import typing
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from typing import Any, TypeVar
-
-from sbo.search import SearchConfig
-from sbo.surrogate import HyperParams, TrainConfig
-from sbo.tuning import TuningConfig
 
 __all__ = [
     "FAILURE_POLICIES",
@@ -42,6 +38,160 @@ FAILURE_POLICIES: tuple[str, ...] = ("exclude", "penalty")
 
 class ConfigError(ValueError):
     """A configuration value or key is invalid; the message names it."""
+
+
+@dataclass(frozen=True)
+class HyperParams:
+    """Architecture and optimiser settings (the ones tuned by Optuna).
+
+    Attributes
+    ----------
+    n_layers : int
+        Number of hidden layers (>= 1).
+    width : int
+        Units per hidden layer.
+    lr : float
+        Adam learning rate.
+    batch_size : int
+        Mini-batch size (samples).
+    weight_decay : float
+        Adam L2 weight decay.
+    """
+
+    n_layers: int = 2
+    width: int = 64
+    lr: float = 3e-3
+    batch_size: int = 32
+    weight_decay: float = 1e-6
+
+    def __post_init__(self) -> None:
+        if not (1 <= int(self.n_layers) <= 8):
+            raise ValueError(f"HyperParams.n_layers must be in 1..8, got {self.n_layers}")
+        if not (1 <= int(self.width) <= 4096):
+            raise ValueError(f"HyperParams.width must be in 1..4096, got {self.width}")
+        if not (0 < self.lr < 1):
+            raise ValueError(f"HyperParams.lr must be in (0, 1), got {self.lr}")
+        if int(self.batch_size) < 1:
+            raise ValueError(f"HyperParams.batch_size must be >= 1, got {self.batch_size}")
+        if not (self.weight_decay >= 0 and math.isfinite(self.weight_decay)):
+            raise ValueError(f"HyperParams.weight_decay must be >= 0, got {self.weight_decay}")
+        for name in ("n_layers", "width", "batch_size"):
+            object.__setattr__(self, name, int(getattr(self, name)))
+        for name in ("lr", "weight_decay"):
+            object.__setattr__(self, name, float(getattr(self, name)))
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    """Training loop settings (not tuned).
+
+    Attributes
+    ----------
+    max_epochs : int
+        Upper bound on passes over the training split.
+    patience : int
+        Stop after this many epochs without a better validation MAE.
+    val_fraction : float
+        Share of the data held out for validation/early stopping (0 < f < 1).
+    threads : int
+        torch intra-op threads during training (restored afterwards).
+    """
+
+    max_epochs: int = 300
+    patience: int = 30
+    val_fraction: float = 0.2
+    threads: int = 1
+
+    def __post_init__(self) -> None:
+        if self.max_epochs < 1 or self.patience < 1:
+            raise ValueError("TrainConfig.max_epochs and patience must be >= 1")
+        if not (0.0 < self.val_fraction < 1.0):
+            raise ValueError(f"TrainConfig.val_fraction must be in (0, 1), got {self.val_fraction}")
+        if self.threads < 1:
+            raise ValueError(f"TrainConfig.threads must be >= 1, got {self.threads}")
+
+
+@dataclass(frozen=True)
+class SearchConfig:
+    """Settings of the batch input search.
+
+    Attributes
+    ----------
+    starts : int
+        Number of Sobol start vectors optimised together (paper: 100).
+    steps : int
+        SGD steps (paper: 500).
+    lr : float
+        SGD learning rate in normalised input units (box width = 1).
+    momentum : float
+        SGD momentum.
+    clamp : bool
+        Also clamp the inputs to the box after each step (the soft penalty is always on).
+    duplicate_tol : float
+        Candidates closer than this (max-norm, normalised units) to an evaluated point are not
+        proposed.
+    threads : int
+        torch threads during the search (restored afterwards).
+    """
+
+    starts: int = 100
+    steps: int = 500
+    lr: float = 0.01
+    momentum: float = 0.9
+    clamp: bool = True
+    duplicate_tol: float = 1e-6
+    threads: int = 1
+
+    def __post_init__(self) -> None:
+        if self.starts < 1 or self.steps < 0:
+            raise ValueError("SearchConfig.starts must be >= 1 and steps >= 0")
+        if not (self.lr > 0) or not (0 <= self.momentum < 1):
+            raise ValueError("SearchConfig.lr must be > 0 and momentum in [0, 1)")
+        if self.duplicate_tol < 0 or self.threads < 1:
+            raise ValueError("SearchConfig.duplicate_tol must be >= 0 and threads >= 1")
+
+
+@dataclass(frozen=True)
+class TuningConfig:
+    """Search space and budget of the Optuna study.
+
+    Attributes
+    ----------
+    n_trials : int
+        Trials per study (0 disables tuning: the default HyperParams are used).
+    layers : tuple of int
+        Inclusive range of hidden layers.
+    width : tuple of int
+        Inclusive range of units per layer (log-uniform).
+    lr : tuple of float
+        Range of the Adam learning rate (log-uniform).
+    batch_sizes : tuple of int
+        Candidate mini-batch sizes.
+    weight_decay : tuple of float
+        Range of the weight decay (log-uniform).
+    """
+
+    n_trials: int = 16
+    layers: tuple[int, int] = (1, 3)
+    width: tuple[int, int] = (16, 128)
+    lr: tuple[float, float] = (1e-3, 2e-2)
+    batch_sizes: tuple[int, ...] = (32, 64, 128)
+    weight_decay: tuple[float, float] = (1e-8, 1e-3)
+
+    def __post_init__(self) -> None:
+        if self.n_trials < 0:
+            raise ValueError(f"TuningConfig.n_trials must be >= 0, got {self.n_trials}")
+        for name in ("layers", "width", "lr", "weight_decay"):
+            lo, hi = getattr(self, name)
+            if not (0 < lo <= hi):
+                raise ValueError(f"TuningConfig.{name} must be 0 < low <= high, got {(lo, hi)}")
+            object.__setattr__(self, name, (lo, hi))
+        if not self.batch_sizes or min(self.batch_sizes) < 1:
+            raise ValueError("TuningConfig.batch_sizes must be non-empty positive integers")
+        object.__setattr__(self, "batch_sizes", tuple(int(b) for b in self.batch_sizes))
 
 
 @dataclass(frozen=True)

@@ -18,6 +18,7 @@ import numpy as np
 import torch
 from scipy.stats import qmc
 
+from sbo.config import SearchConfig
 from sbo.objective import Objective
 from sbo.surrogate import torch_threads
 
@@ -31,46 +32,6 @@ def sobol(n: int, bounds: np.ndarray, seed: int) -> np.ndarray:
         warnings.simplefilter("ignore", UserWarning)  # "balance properties" for n != 2**m
         u = qmc.Sobol(d=len(bounds), scramble=True, seed=np.random.default_rng(seed)).random(n)
     return qmc.scale(u, bounds[:, 0], bounds[:, 1]) if n else np.empty((0, len(bounds)))
-
-
-@dataclass(frozen=True)
-class SearchConfig:
-    """Settings of the batch input search.
-
-    Attributes
-    ----------
-    starts : int
-        Number of Sobol start vectors optimised together (paper: 100).
-    steps : int
-        SGD steps (paper: 500).
-    lr : float
-        SGD learning rate in normalised input units (box width = 1).
-    momentum : float
-        SGD momentum.
-    clamp : bool
-        Also clamp the inputs to the box after each step (the soft penalty is always on).
-    duplicate_tol : float
-        Candidates closer than this (max-norm, normalised units) to an evaluated point are not
-        proposed.
-    threads : int
-        torch threads during the search (restored afterwards).
-    """
-
-    starts: int = 100
-    steps: int = 500
-    lr: float = 0.01
-    momentum: float = 0.9
-    clamp: bool = True
-    duplicate_tol: float = 1e-6
-    threads: int = 1
-
-    def __post_init__(self) -> None:
-        if self.starts < 1 or self.steps < 0:
-            raise ValueError("SearchConfig.starts must be >= 1 and steps >= 0")
-        if not (self.lr > 0) or not (0 <= self.momentum < 1):
-            raise ValueError("SearchConfig.lr must be > 0 and momentum in [0, 1)")
-        if self.duplicate_tol < 0 or self.threads < 1:
-            raise ValueError("SearchConfig.duplicate_tol must be >= 0 and threads >= 1")
 
 
 @dataclass(frozen=True)

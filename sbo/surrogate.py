@@ -12,87 +12,15 @@ import contextlib
 import math
 import time
 from collections.abc import Iterator
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 import torch
 
+from sbo.config import HyperParams, TrainConfig
+
 __all__ = ["HyperParams", "Surrogate", "TrainConfig", "torch_threads"]
-
-
-@dataclass(frozen=True)
-class HyperParams:
-    """Architecture and optimiser settings (the ones tuned by Optuna).
-
-    Attributes
-    ----------
-    n_layers : int
-        Number of hidden layers (>= 1).
-    width : int
-        Units per hidden layer.
-    lr : float
-        Adam learning rate.
-    batch_size : int
-        Mini-batch size (samples).
-    weight_decay : float
-        Adam L2 weight decay.
-    """
-
-    n_layers: int = 2
-    width: int = 64
-    lr: float = 3e-3
-    batch_size: int = 32
-    weight_decay: float = 1e-6
-
-    def __post_init__(self) -> None:
-        if not (1 <= int(self.n_layers) <= 8):
-            raise ValueError(f"HyperParams.n_layers must be in 1..8, got {self.n_layers}")
-        if not (1 <= int(self.width) <= 4096):
-            raise ValueError(f"HyperParams.width must be in 1..4096, got {self.width}")
-        if not (0 < self.lr < 1):
-            raise ValueError(f"HyperParams.lr must be in (0, 1), got {self.lr}")
-        if int(self.batch_size) < 1:
-            raise ValueError(f"HyperParams.batch_size must be >= 1, got {self.batch_size}")
-        if not (self.weight_decay >= 0 and math.isfinite(self.weight_decay)):
-            raise ValueError(f"HyperParams.weight_decay must be >= 0, got {self.weight_decay}")
-        for name in ("n_layers", "width", "batch_size"):
-            object.__setattr__(self, name, int(getattr(self, name)))
-        for name in ("lr", "weight_decay"):
-            object.__setattr__(self, name, float(getattr(self, name)))
-
-    def to_dict(self) -> dict[str, Any]:
-        return asdict(self)
-
-
-@dataclass(frozen=True)
-class TrainConfig:
-    """Training loop settings (not tuned).
-
-    Attributes
-    ----------
-    max_epochs : int
-        Upper bound on passes over the training split.
-    patience : int
-        Stop after this many epochs without a better validation MAE.
-    val_fraction : float
-        Share of the data held out for validation/early stopping (0 < f < 1).
-    threads : int
-        torch intra-op threads during training (restored afterwards).
-    """
-
-    max_epochs: int = 300
-    patience: int = 30
-    val_fraction: float = 0.2
-    threads: int = 1
-
-    def __post_init__(self) -> None:
-        if self.max_epochs < 1 or self.patience < 1:
-            raise ValueError("TrainConfig.max_epochs and patience must be >= 1")
-        if not (0.0 < self.val_fraction < 1.0):
-            raise ValueError(f"TrainConfig.val_fraction must be in (0, 1), got {self.val_fraction}")
-        if self.threads < 1:
-            raise ValueError(f"TrainConfig.threads must be >= 1, got {self.threads}")
 
 
 @contextlib.contextmanager
@@ -118,7 +46,7 @@ def _mlp(d_in: int, d_out: int, hyper: HyperParams) -> torch.nn.Sequential:
     return torch.nn.Sequential(*layers)
 
 
-@dataclass
+@dataclass(frozen=True)
 class FitInfo:
     """What one :meth:`Surrogate.fit` did.
 

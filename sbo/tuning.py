@@ -16,49 +16,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sbo.surrogate import HyperParams, Surrogate, TrainConfig
+from sbo.config import HyperParams, TrainConfig, TuningConfig
+from sbo.surrogate import Surrogate
 
 __all__ = ["TuningConfig", "TuningResult", "tune"]
-
-
-@dataclass(frozen=True)
-class TuningConfig:
-    """Search space and budget of the Optuna study.
-
-    Attributes
-    ----------
-    n_trials : int
-        Trials per study (0 disables tuning: the default HyperParams are used).
-    layers : tuple of int
-        Inclusive range of hidden layers.
-    width : tuple of int
-        Inclusive range of units per layer (log-uniform).
-    lr : tuple of float
-        Range of the Adam learning rate (log-uniform).
-    batch_sizes : tuple of int
-        Candidate mini-batch sizes.
-    weight_decay : tuple of float
-        Range of the weight decay (log-uniform).
-    """
-
-    n_trials: int = 16
-    layers: tuple[int, int] = (1, 3)
-    width: tuple[int, int] = (16, 128)
-    lr: tuple[float, float] = (1e-3, 2e-2)
-    batch_sizes: tuple[int, ...] = (32, 64, 128)
-    weight_decay: tuple[float, float] = (1e-8, 1e-3)
-
-    def __post_init__(self) -> None:
-        if self.n_trials < 0:
-            raise ValueError(f"TuningConfig.n_trials must be >= 0, got {self.n_trials}")
-        for name in ("layers", "width", "lr", "weight_decay"):
-            lo, hi = getattr(self, name)
-            if not (0 < lo <= hi):
-                raise ValueError(f"TuningConfig.{name} must be 0 < low <= high, got {(lo, hi)}")
-            object.__setattr__(self, name, (lo, hi))
-        if not self.batch_sizes or min(self.batch_sizes) < 1:
-            raise ValueError("TuningConfig.batch_sizes must be non-empty positive integers")
-        object.__setattr__(self, "batch_sizes", tuple(int(b) for b in self.batch_sizes))
 
 
 @dataclass(frozen=True)

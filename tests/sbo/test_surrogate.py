@@ -58,3 +58,17 @@ def test_tune_deterministic_and_in_space():
     assert a.hyper == b.hyper and a.value == b.value and a.n_trials == 3
     assert 1 <= a.hyper.n_layers <= 2 and 8 <= a.hyper.width <= 32
     assert tune(X, smooth(X), 0, TuningConfig(n_trials=0)).hyper == HyperParams()
+
+
+def test_import_sbo_has_no_torch_side_effects():
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, sbo; sbo.Objective; sbo.LoopConfig; "
+        "assert 'torch' not in sys.modules, 'import sbo imported torch'; "
+        "import torch; n = torch.get_num_threads(); s = torch.random.initial_seed(); "
+        "sbo.Loop, sbo.Surrogate, sbo.InputSearch; "
+        "assert torch.get_num_threads() == n and torch.random.initial_seed() == s"
+    )
+    subprocess.run([sys.executable, "-c", code], check=True)
