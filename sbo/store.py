@@ -673,13 +673,16 @@ class Store:
         return [r[0] for r in self._query("SELECT run_id FROM runs ORDER BY run_id", ())]
 
     def digest(self) -> str:
-        """SHA-256 of this run's records, ignoring wall times (equal for bit-identical runs)."""
+        """SHA-256 of this run's records in key order, ignoring ``seq`` and wall times.
+
+        Equal for runs with bit-identical evaluations, whatever the order in which parallel
+        workers finished them.
+        """
         h = hashlib.sha256()
-        for r in self.records():
+        for r in sorted(self.records(), key=lambda rec: rec.key):
             h.update(
                 repr(
                     (
-                        r.seq,
                         r.key,
                         r.iteration,
                         r.source,

@@ -1,0 +1,49 @@
+"""Same seed and inputs -> bit-identical stores and results, serial or with workers."""
+
+from __future__ import annotations
+
+import pytest
+from clirun import FAST, OPTIMIZE, records, results, run
+
+pytestmark = pytest.mark.timeout(600)
+
+ARGS = ["--problem", "landing-like", "--initial", "8", "--iterations", "3", "--seed", "11", *FAST]
+
+
+def content(store):
+    """Every stored field but ``seq`` (completion order differs with workers), by key."""
+    return sorted(r[1:] for r in records(store))
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("det")
+    outs = {}
+    for name, extra in (("serial-a", []), ("serial-b", []), ("workers", ["--workers", "2"])):
+        outs[name] = tmp / name
+        res = run([*OPTIMIZE, *ARGS, "--out", str(outs[name]), *extra])
+        assert res.returncode == 0, res.stderr[-3000:]
+    return outs
+
+
+def test_serial_runs_are_bit_identical(runs):
+    a, b = runs["serial-a"], runs["serial-b"]
+    assert records(a / "store.sqlite") == records(b / "store.sqlite")  # including seq order
+    assert results(a) == results(b)
+    assert len(records(a / "store.sqlite")) == 1 + 8 + 3
+
+
+def test_workers_give_the_same_store_content_and_result(runs):
+    a, w = runs["serial-a"], runs["workers"]
+    assert content(a / "store.sqlite") == content(w / "store.sqlite")
+    assert results(a) == results(w)
+
+
+def test_store_digest_is_backend_independent(runs):
+    from sbo.store import Store
+
+    digests = set()
+    for out in runs.values():
+        with Store(out / "store.sqlite", create=False) as s:
+            digests.add(s.digest())
+    assert len(digests) == 1
