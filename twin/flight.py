@@ -328,8 +328,11 @@ class _Flight:
         status, reason = "", ""
         t = 0.0
         run = fdm.run
+        k_cycle = 0
+        gear_written = 0.0
         while True:
-            if step % CONTROL_EVERY == 0:
+            if k_cycle == 0:
+                k_cycle = CONTROL_EVERY
                 t = step * FDM_DT_S
                 h_cg = n_h.get_double_value()
                 theta = n_theta.get_double_value()
@@ -450,7 +453,9 @@ class _Flight:
                 )
                 n_elev_cmd.set_double_value(elev)
                 n_sb_cmd.set_double_value(sb)
-                n_gear_cmd.set_double_value(gear)
+                if gear != gear_written:
+                    n_gear_cmd.set_double_value(gear)
+                    gear_written = gear
                 n_ail.set_double_value(ail)
                 n_rud.set_double_value(rud)
                 if rows is not None:
@@ -484,6 +489,7 @@ class _Flight:
                     )
             run()
             step += 1
+            k_cycle -= 1
             # ---------------------------------------------------- every FDM step: contacts, NaN
             # fast path: airborne and no contact force (a NaN force is != 0 and falls through)
             f_gear = n_fbz_g.get_double_value()

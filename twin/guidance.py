@@ -176,11 +176,23 @@ class Tracker:
         """
         ref = self.ref
         dt = self.dt
-        i, f = ref.index(x_ft)
-        lerp = ref.lerp
-        self.keas_ref = lerp(ref.keas, i, f)
-        self.sb_ref = sb_ref = lerp(ref.sb, i, f)
-        cos_phi = max(math.cos(phi_rad), 0.5)
+        # inline grid lookup (this runs 25 times a second: no helper calls)
+        u = (x_ft - ref.x0) * ref.inv_dx
+        if u <= 0.0:
+            i, f = 0, 0.0
+        else:
+            i = int(u)
+            if i >= ref.n - 1:
+                i, f = ref.n - 2, 1.0
+            else:
+                f = u - i
+        a = ref.keas[i]
+        self.keas_ref = a + f * (ref.keas[i + 1] - a)
+        a = ref.sb[i]
+        self.sb_ref = sb_ref = a + f * (ref.sb[i + 1] - a)
+        cos_phi = math.cos(phi_rad)
+        if cos_phi < 0.5:
+            cos_phi = 0.5
         phase = self.phase
         if phase == 0 and x_ft >= self.x_flare:
             phase = self.phase = 1
@@ -191,18 +203,27 @@ class Tracker:
 
         # ---------------------------------------------------------------- outer loop
         if phase <= 1:
-            h_ref = lerp(ref.h, i, f)
-            slope = lerp(ref.slope, i, f)
+            a = ref.h[i]
+            h_ref = a + f * (ref.h[i + 1] - a)
+            a = ref.slope[i]
+            slope = a + f * (ref.slope[i + 1] - a)
             hdot_ref = vg_fps * slope
             herr = h_ref - h_ft
             hdoterr = hdot_ref - hdot_fps
-            e = max(-H_ERR_SAT_FT, min(H_ERR_SAT_FT, herr))
-            ei = max(-H_ERR_INT_SAT_FT, min(H_ERR_INT_SAT_FT, herr))
+            e = (
+                H_ERR_SAT_FT
+                if herr > H_ERR_SAT_FT
+                else -H_ERR_SAT_FT
+                if herr < -H_ERR_SAT_FT
+                else herr
+            )
+            lim = H_ERR_INT_SAT_FT
+            ei = lim if herr > lim else -lim if herr < -lim else herr
             self.path_int_g += K_HI * ei * dt
             dnz = K_HDOT * hdoterr + K_H * e + self.path_int_g
             if phase == 1:
                 j, g = ref.index(x_ft + vg_fps * FF_LEAD_S)
-                curv = lerp(ref.curv, j, g)
+                curv = ref.lerp(ref.curv, j, g)
                 cos2 = 1.0 / (1.0 + slope * slope)
                 dnz += vt_fps * vg_fps * cos2 * curv / G_FPS2
         elif phase == 2:
@@ -216,14 +237,17 @@ class Tracker:
             dnz = 0.0
         self.h_ref = h_ref
         self.hdot_ref = hdot_ref
-        dnz = max(-DNZ_LIMIT_G, min(DNZ_LIMIT_G, dnz))
+        if dnz > DNZ_LIMIT_G:
+            dnz = DNZ_LIMIT_G
+        elif dnz < -DNZ_LIMIT_G:
+            dnz = -DNZ_LIMIT_G
 
         # ---------------------------------------------------------------- inner loop (DAP)
-        qs = Q0_PSF / max(qbar_psf, 40.0)
+        qs = Q0_PSF / (qbar_psf if qbar_psf > 40.0 else 40.0)
         if phase < 3:
             n_c = math.cos(gamma_rad) / cos_phi + dnz
             self.nz_cmd = n_c
-            q_c = K_N * qs * (n_c - nz_g) + G_FPS2 * dnz / max(vt_fps, 100.0)
+            q_c = K_N * qs * (n_c - nz_g) + G_FPS2 * dnz / (vt_fps if vt_fps > 100.0 else 100.0)
         else:
             self.nz_cmd = nz_g
             q_c = K_THETA * (self.theta_hold_rad - theta_rad)
@@ -232,9 +256,10 @@ class Tracker:
             if q_c > q_lim:
                 q_c = q_lim
         q_err_deg = (q_rad_s - q_c) * _R2D
-        self.elev_int_deg += K_QI * qs * q_err_deg * dt
-        self.elev_int_deg = max(-35.0, min(20.0, self.elev_int_deg))
-        elevon = self.elev_int_deg + K_Q * qs * q_err_deg
+        ei = self.elev_int_deg + K_QI * qs * q_err_deg * dt
+        ei = 20.0 if ei > 20.0 else -35.0 if ei < -35.0 else ei
+        self.elev_int_deg = ei
+        elevon = ei + K_Q * qs * q_err_deg
 
         # ---------------------------------------------------------------- speedbrake and gear
         if phase == 0:
@@ -247,14 +272,19 @@ class Tracker:
             step = self.sb_rate_dps * dt
             self.sb_offset_deg = off - step if off > step else off + step if off < -step else 0.0
             sb = sb_ref + self.sb_offset_deg
-        sb = max(0.0, min(SB_MAX_DEG, sb))
+        sb = SB_MAX_DEG if sb > SB_MAX_DEG else 0.0 if sb < 0.0 else sb
         self.sb_last_deg = sb
         if h_ft <= self.h_gear:
             self.gear_cmd = 1.0
 
         # ---------------------------------------------------------------- lateral
         phi_c = -K_Y * (y_ft + T_Y * ydot_fps)
-        phi_c = max(-PHI_MAX_DEG, min(PHI_MAX_DEG, phi_c)) if phase < 3 else 0.0
+        if phase == 3:
+            phi_c = 0.0
+        elif phi_c > PHI_MAX_DEG:
+            phi_c = PHI_MAX_DEG
+        elif phi_c < -PHI_MAX_DEG:
+            phi_c = -PHI_MAX_DEG
         aileron = qs * (K_PHI * (phi_c - phi_rad * _R2D) - K_P * p_rad_s * _R2D)
         rudder = qs * (K_R * r_rad_s * _R2D - K_BETA * beta_rad * _R2D)
         return elevon, sb, self.gear_cmd, aileron, rudder
