@@ -104,3 +104,13 @@ def test_log_columns(nominal):
     n = len(log)
     assert n > 1500 and all(len(log[c]) == n for c in LOG_COLUMNS)
     assert np.all(np.diff(log["t_s"]) > 0)
+
+
+def test_crosswind_holds_the_centre_line():
+    cross = flight(twin.Vehicle(), twin.Disturbances(crosswind_kt=10.0))
+    assert cross.status == "ok", cross.reason
+    log = cross.log
+    assert np.abs(log["y_ft"]).max() < 30.0
+    assert abs(log["y_ft"][-1]) < 15.0
+    assert np.abs(log["phi_deg"]).max() < 10.0
+    assert 1.0 <= cross.sink_rate_fps <= 5.0
