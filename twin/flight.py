@@ -491,13 +491,17 @@ class _Flight:
             step += 1
             k_cycle -= 1
             # ---------------------------------------------------- every FDM step: contacts, NaN
-            # fast path: airborne and no contact force (a NaN force is != 0 and falls through)
+            # fast path: airborne, no contact force, height positive (NaN and underground fall
+            # through to the checks below)
             f_gear = n_fbz_g.get_double_value()
-            if td is None and f_gear == 0.0:
-                continue
             h_now = n_h.get_double_value()
+            if td is None and f_gear == 0.0 and h_now > 0.0:  # NaN fails h_now > 0
+                continue
             if h_now != h_now or f_gear != f_gear:
                 status, reason = "diverged", f"NaN state at t={step * FDM_DT_S:.2f} s"
+                break
+            if h_now <= 0.0:
+                status, reason = "crashed", f"CG below the runway at t={step * FDM_DT_S:.2f} s"
                 break
             if f_gear != 0.0:
                 hit = [names[i] for i in i_struct if wow_nodes[i].get_double_value() > 0.5]
