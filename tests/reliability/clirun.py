@@ -12,13 +12,8 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parents[1]
 
-#: ``python -m sbo.optimize`` with the test problems of :mod:`faults` registered as --problem names
-OPTIMIZE = [
-    sys.executable,
-    "-c",
-    "import sys, faults, sbo.problems as p; p.PROBLEMS.update(faults.CLI_PROBLEMS); "
-    "from sbo.optimize import main; sys.exit(main(sys.argv[1:]))",
-]
+#: the real command line; the test problems of :mod:`faults` are reached as ``faults:<Class>``
+OPTIMIZE = [sys.executable, "-m", "sbo.optimize"]
 
 #: small, fast budget for analytic problems
 FAST = ["--trials", "0", "--starts", "8", "--steps", "30", "--quiet"]

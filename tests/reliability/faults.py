@@ -1,7 +1,7 @@
 """Picklable problems that misbehave on purpose (fault injection for evaluator/CLI tests).
 
 Importable by worker processes because evaluators pass the parent's ``sys.path`` on. The CLI tests
-reach them as ``--problem faults:<name>`` with this directory on ``PYTHONPATH``.
+reach them as ``--problem faults:<Class>`` with this directory on ``PYTHONPATH``.
 """
 
 from __future__ import annotations
@@ -214,7 +214,3 @@ class FaultyQuadratic(SlowQuadratic):
         if mode in ("crashed", "infeasible", "diverged"):
             return Outcome.failure(mode, f"simulated {mode} at x0={x[0]:.4f}")
         return super().evaluate(x)
-
-
-#: registered as extra --problem names by the CLI test wrapper
-CLI_PROBLEMS = {p.name: p for p in (SlowQuadratic, FaultyQuadratic)}

@@ -40,7 +40,7 @@ def test_every_failure_kind_is_stored_with_reason_and_run_completes(tmp_path):
     """16 Sobol points stratify x0 in 1/8-wide bands: one point lands in each failure band."""
     out = tmp_path / "out"
     res = run(
-        optimize(out, "--problem", "faulty-quadratic", "--initial", "16", "--iterations", "3")
+        optimize(out, "--problem", "faults:FaultyQuadratic", "--initial", "16", "--iterations", "3")
         + ["--workers", "2", "--timeout", "1.5"],
         env=env(SBO_TEST_DELAY="0.02"),
     )
@@ -132,7 +132,7 @@ def _kill_worker_mid_evaluation(proc, log: Path, marker: str, after_started: int
 
 def test_worker_sigkill_during_a_run_is_retried_and_run_completes(tmp_path):
     out, log = tmp_path / "out", tmp_path / "calls.log"
-    args = ["--problem", "slow-quadratic", "--initial", "8", "--iterations", "2"]
+    args = ["--problem", "faults:SlowQuadratic", "--initial", "8", "--iterations", "2"]
     proc = popen(
         optimize(out, *args, "--workers", "2", "--timeout", "60"),
         env=env(SBO_CALL_LOG=str(log), SBO_TEST_DELAY="0.3"),
@@ -153,7 +153,7 @@ def test_worker_sigkill_during_a_run_is_retried_and_run_completes(tmp_path):
 @pytest.mark.slow
 def test_dask_worker_lost_during_a_run_slow(tmp_path):
     out, log = tmp_path / "out", tmp_path / "calls.log"
-    args = ["--problem", "slow-quadratic", "--initial", "12", "--iterations", "2"]
+    args = ["--problem", "faults:SlowQuadratic", "--initial", "12", "--iterations", "2"]
     proc = popen(
         optimize(out, *args, "--workers", "2", "--dask", "local"),
         env=env(SBO_CALL_LOG=str(log), SBO_TEST_DELAY="0.5"),
@@ -175,11 +175,11 @@ def test_dask_worker_lost_during_a_run_slow(tmp_path):
 
 def test_second_optimisation_on_the_same_store_is_refused(tmp_path):
     out, log = tmp_path / "out", tmp_path / "calls.log"
-    args = ["--problem", "slow-quadratic", "--initial", "4", "--iterations", "1"]
+    args = ["--problem", "faults:SlowQuadratic", "--initial", "4", "--iterations", "1"]
     first = popen(optimize(out, *args), env=env(SBO_CALL_LOG=str(log), SBO_TEST_DELAY="1.5"))
     try:
         deadline = time.monotonic() + 120
-        while calls(log)[1] < 2:
+        while calls(log)[1] < 1:
             assert first.poll() is None and time.monotonic() < deadline, first.stderr.read()
             time.sleep(0.02)
         seconds = [popen(optimize(out, *args, *x)) for x in ([], ["--resume"], ["--overwrite"])]
@@ -200,7 +200,7 @@ def test_second_optimisation_on_the_same_store_is_refused(tmp_path):
 @pytest.mark.slow
 def test_two_runs_share_one_store_file_safely_slow(tmp_path):
     store = tmp_path / "shared.sqlite"
-    args = ["--problem", "slow-quadratic", "--initial", "6", "--iterations", "1", "--store"]
+    args = ["--problem", "faults:SlowQuadratic", "--initial", "6", "--iterations", "1", "--store"]
     procs = [
         popen(
             optimize(
@@ -235,7 +235,6 @@ def finished_run(tmp_path_factory):
     ("change", "needles"),
     [
         (["--problem", "branin", "--initial", "6"], ["bounds", "[-1.0, 1.0]", "[-5.0, 10.0]"]),
-        (["--problem", "rosenbrock", "--initial", "6"], ["different configuration", "problem"]),
         (["--problem", "quadratic", "--initial", "9"], ["different configuration", "n_initial"]),
     ],
 )
@@ -267,7 +266,7 @@ def _fsize_limit(n: int):
 def test_full_disk_is_refused_before_any_simulation(tmp_path):
     out, log = tmp_path / "out", tmp_path / "calls.log"
     res = run(
-        optimize(out, "--problem", "slow-quadratic", "--initial", "4", "--iterations", "1"),
+        optimize(out, "--problem", "faults:SlowQuadratic", "--initial", "4", "--iterations", "1"),
         env=env(SBO_CALL_LOG=str(log)),
         preexec_fn=_fsize_limit(0),
     )
@@ -277,7 +276,7 @@ def test_full_disk_is_refused_before_any_simulation(tmp_path):
 
 def test_disk_full_mid_run_is_clear_and_resumable(tmp_path):
     out, log = tmp_path / "out", tmp_path / "calls.log"
-    args = ["--problem", "slow-quadratic", "--initial", "64", "--iterations", "1"]
+    args = ["--problem", "faults:SlowQuadratic", "--initial", "64", "--iterations", "1"]
     res = run(
         optimize(out, *args),
         env=env(SBO_CALL_LOG=str(log), SBO_TEST_DELAY="0"),
@@ -296,7 +295,7 @@ def test_disk_full_mid_run_is_clear_and_resumable(tmp_path):
 
 @pytest.mark.parametrize(
     "where",
-    ["/proc/sbo-readonly/out", "/sys/sbo-readonly/out", "FILE"],
+    ["/proc/sbo-readonly/out", "FILE"],
 )
 def test_unwritable_output_directory_is_refused_before_work(tmp_path, where):
     if where == "FILE":

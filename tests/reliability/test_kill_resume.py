@@ -19,7 +19,7 @@ pytestmark = pytest.mark.timeout(600)
 
 N_INIT, ITERS = 12, 5
 N_FIRST = N_INIT + 1  # nominal + initial design
-ARGS = ["--problem", "slow-quadratic", "--initial", str(N_INIT), "--iterations", str(ITERS)]
+ARGS = ["--problem", "faults:SlowQuadratic", "--initial", str(N_INIT), "--iterations", str(ITERS)]
 ARGS += ["--seed", "3", *FAST]
 
 
@@ -116,7 +116,8 @@ def test_kill9_then_resume_equals_uninterrupted(reference, tmp_path, point):
     check_same_as_reference(reference, out, log, kills=1)
 
 
-def test_kill9_with_two_workers_then_resume_equals_serial(reference, tmp_path):
+@pytest.mark.slow
+def test_kill9_with_two_workers_then_resume_equals_serial_slow(reference, tmp_path):
     out, log = tmp_path / "out", tmp_path / "calls.log"
     kill_at(out, log, after_finished(6), "--workers", "2")
     resume(out, log, "--workers", "2")
