@@ -1,34 +1,33 @@
 """One twin flight: JSBSim 6-DOF of the hv model flying an ALIP reference to touchdown.
 
 The FDM steps at 100 Hz (``FDM_DT_S``); the flight software (guidance, DAP, flex, slosh and the
-limit checks) runs every ``CONTROL_EVERY`` steps (25 Hz, the Shuttle DAP rate).  Contact and NaN
+limit checks) runs every ``CONTROL_EVERY`` steps (25 Hz, the Shuttle DAP rate).  Contact, height and NaN
 checks run every FDM step on cached property nodes (JSBSim itself checks neither).
 """
 
 from __future__ import annotations
 
 import math
-import os
 import time
 from typing import Any
 
-import aircraft
 from twin.constants import (
     CONTROL_EVERY,
     FDM_DT_S,
     G_FPS2,
     KT_PER_FPS,
-    RHO0_SLUG_FT3,
-    model_geometry,
 )
-from twin.disturbances import TURBULENCE_LEVELS, Disturbances
+from twin.disturbances import Disturbances
 from twin.flex import FlexMode, NotchFilter
 from twin.guidance import Tracker
+from twin.setup import FlightSetup, jsbsim_module
 from twin.slosh import Slosh
 from twin.touchdown import LOG_COLUMNS, FlightLog, Touchdown
 from twin.vehicle import Vehicle
 
 __all__ = ["fly", "ROLLOUT_S", "sink_limit_fps"]
+
+_jsbsim = jsbsim_module  # kept for callers of the old private name
 
 #: Seconds simulated after the first main-gear contact (bounce, tail strike, derotation checks).
 ROLLOUT_S = 2.0
@@ -38,7 +37,6 @@ _N_FT = 6378137.0 / 0.3048
 _FPS_PER_KT = 1.0 / KT_PER_FPS
 _R2D = 180.0 / math.pi
 _D2R = math.pi / 180.0
-_silenced: set[int] = set()
 
 
 def sink_limit_fps(weight_lb: float) -> float:
@@ -46,37 +44,6 @@ def sink_limit_fps(weight_lb: float) -> float:
     if weight_lb <= 211_000.0:
         return 9.6
     return max(6.0, 9.6 - 3.6 * (weight_lb - 211_000.0) / 29_000.0)
-
-
-def _jsbsim() -> Any:
-    """Import JSBSim silently (banner and messages off, per process and thread)."""
-    os.environ.setdefault("JSBSIM_DEBUG", "0")
-    import threading
-
-    import jsbsim
-
-    tid = threading.get_ident()
-    if tid not in _silenced:
-
-        class _Quiet(jsbsim.FGLogger):
-            def set_level(self, level: Any) -> None:
-                pass
-
-            def file_location(self, filename: str, line: int) -> None:
-                pass
-
-            def message(self, message: str) -> None:
-                pass
-
-            def format(self, fmt: Any) -> None:
-                pass
-
-            def flush(self) -> None:
-                pass
-
-        jsbsim.set_logger(_Quiet())
-        _silenced.add(tid)
-    return jsbsim
 
 
 def fly(
@@ -125,117 +92,9 @@ def _with_wall(td: Touchdown, wall_s: float) -> Touchdown:
     return replace(td, wall_s=wall_s)
 
 
-class _Flight:
-    """Set-up and main loop of one flight (one fresh FGFDMExec)."""
+class _Flight(FlightSetup):
+    """Main loop of one flight (one fresh FGFDMExec)."""
 
-    def __init__(self, reference: Any, vehicle: Vehicle, dist: Disturbances, log: bool) -> None:
-        self.reference = reference
-        self.vehicle = vehicle
-        self.dist = dist
-        self.log = log
-        self.geo = model_geometry(vehicle.model)
-
-    # ------------------------------------------------------------------ set-up
-    def _init_fdm(self) -> Any:
-        jsbsim = _jsbsim()
-        fdm = jsbsim.FGFDMExec(str(aircraft.root()))
-        fdm.set_debug_level(0)
-        if not fdm.load_model(self.vehicle.model):
-            raise RuntimeError(f"JSBSim could not load model {self.vehicle.model!r}")
-        fdm.set_dt(FDM_DT_S)
-        v = self.vehicle
-        fdm["aero/scale/drag"] = v.drag
-        fdm["aero/scale/lift"] = v.lift
-        fdm["aero/scale/pitch_moment"] = v.pitch_moment
-        self.weight_lb = self.geo.weight_lb if v.weight_lb is None else float(v.weight_lb)
-        fdm["inertia/pointmass-weight-lbs[1]"] = self.weight_lb - self.geo.weight_lb
-        d = self.dist
-        fdm["simulation/randomseed"] = d.seed
-        sev = TURBULENCE_LEVELS[d.turbulence]
-        if sev:
-            fdm["atmosphere/turb-type"] = 3
-            fdm["atmosphere/turbulence/milspec/severity"] = sev
-            fdm["atmosphere/turbulence/milspec/windspeed_at_20ft_AGL-fps"] = (
-                15.0 * _FPS_PER_KT * sev / 4.0
-            )
-        return fdm
-
-    def _trim(self, fdm: Any, flex: FlexMode | None, slosh: Slosh | None) -> tuple[float, float]:
-        """Initial state on the steep glide at qbar_ref, alpha and elevon trimmed (Cm = 0)."""
-        ref = self.reference
-        gamma_deg = float(ref.flight_path_deg(ref.x_start_ft)[0])
-        qbar = float(ref.qbar_ref_psf)
-        ve_kt = math.sqrt(2.0 * qbar / RHO0_SLUG_FT3) * KT_PER_FPS
-        sb0 = float(ref.speedbrake_deg(ref.x_start_ft)[0])
-        s, c = self.geo.wing_area_ft2, self.geo.chord_ft
-        ax, bz = self.geo.main_gear_offset_ft()
-        lift_req = self.weight_lb * math.cos(math.radians(gamma_deg))
-        alpha, de = 6.0, 3.0
-        # The FCS stays off while trimming (surface positions written directly): actuators that
-        # never ran start at their command on the first enabled run_ic (no rate-limit transient).
-        fdm["simulation/models/FGFCS/enabled"] = 0
-        for _ in range(6):
-            theta = math.radians(gamma_deg + alpha)
-            fdm["ic/h-agl-ft"] = ref.h_start_ft + bz * math.cos(theta) + ax * math.sin(theta)
-            fdm["ic/terrain-elevation-ft"] = 0.0
-            fdm["ic/lat-geod-deg"] = 0.0
-            fdm["ic/long-gc-deg"] = 0.0
-            fdm["ic/psi-true-deg"] = 0.0
-            fdm["ic/ve-kts"] = ve_kt
-            fdm["ic/gamma-deg"] = gamma_deg
-            fdm["ic/alpha-deg"] = alpha
-            fdm["ic/beta-deg"] = 0.0
-            fdm["ic/q-rad_sec"] = 0.0
-            fdm["fcs/elevon-pos-deg"] = de
-            fdm["fcs/speedbrake-pos-deg"] = sb0
-            fdm["fcs/bodyflap-pos-deg"] = 0.0
-            fdm["gear/gear-pos-norm"] = 0.0
-            fdm.run_ic()
-            self._settle_modes(fdm, flex, slosh)
-            lift = fdm["forces/fwz-aero-lbs"]
-            m_cg = fdm["moments/m-aero-lbsft"] + fdm["moments/m-external-lbsft"]
-            qbar_now = fdm["aero/qbar-psf"]
-            alpha += (lift_req - lift) / (qbar_now * s * 0.046 * self.vehicle.lift)
-            de += m_cg / (qbar_now * s * c * 0.009 * self.vehicle.pitch_moment)
-            alpha = min(max(alpha, -4.0), 20.0)
-            de = min(max(de, -30.0), 18.0)
-        fdm["fcs/elevon-cmd-deg"] = de
-        fdm["fcs/speedbrake-cmd-deg"] = sb0
-        fdm["fcs/bodyflap-cmd-deg"] = 0.0
-        fdm["gear/gear-cmd-norm"] = 0.0
-        fdm["simulation/models/FGFCS/enabled"] = 1
-        theta = math.radians(gamma_deg + alpha)
-        fdm["ic/h-agl-ft"] = ref.h_start_ft + bz * math.cos(theta) + ax * math.sin(theta)
-        fdm["ic/alpha-deg"] = alpha
-        fdm["ic/gamma-deg"] = gamma_deg
-        fdm.run_ic()
-        self._settle_modes(fdm, flex, slosh)
-        theta = math.radians(gamma_deg + alpha)
-        self.x_cg0 = ref.x_start_ft + ax * math.cos(theta) - bz * math.sin(theta)
-        return alpha, de
-
-    def _settle_modes(self, fdm: Any, flex: FlexMode | None, slosh: Slosh | None) -> None:
-        mass = fdm["inertia/mass-slugs"]
-        m_ext = 0.0
-        if slosh is not None:
-            fx = (fdm["forces/fbx-aero-lbs"] + fdm["forces/fbx-gear-lbs"]) / mass
-            slosh.settle(fx, fdm["accelerations/Nz"])
-            fdm["external_reactions/slosh/magnitude"] = 0.0
-            m_ext += slosh.moment_lbft()
-        if flex is not None:
-            qs = fdm["aero/qbar-psf"] * self.geo.wing_area_ft2 * self.vehicle.lift
-            q_mod = flex.modal_force(
-                fdm["forces/fwz-aero-lbs"],
-                qs * fdm["aero/data/dCL_elevon"],
-                -fdm["forces/fbz-gear-lbs"],
-            )
-            flex.settle(q_mod)
-            m_ext += flex.moment_lbft(
-                fdm["aero/qbar-psf"], self.geo.wing_area_ft2, self.geo.chord_ft
-            )
-        fdm["external_reactions/flexslosh/magnitude-lbsft"] = m_ext
-
-    # ------------------------------------------------------------------ main loop
     def run(self) -> Touchdown:  # noqa: C901 - one flat loop is the fast loop
         ref = self.reference
         dist = self.dist
