@@ -255,7 +255,7 @@ class LoopConfig:
     max_iterations: int = 30
     seed: int = 0
     retune_every: int = 0
-    failure_policy: str = "exclude"
+    failure_policy: str = "penalty"
     hyper: HyperParams = field(default_factory=HyperParams)
     train: TrainConfig = field(default_factory=TrainConfig)
     tuning: TuningConfig = field(default_factory=TuningConfig)
