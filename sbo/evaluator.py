@@ -146,6 +146,12 @@ def _unpack(msg: tuple) -> Outcome:
 
 
 def _pickle_problem(problem: Problem) -> tuple[str, bytes]:
+    cls = type(problem)
+    if cls.__module__ == "__main__":
+        raise EvaluatorError(
+            f"the problem class {cls.__qualname__} is defined in the __main__ script, which "
+            f"worker processes cannot import; move it into an importable module"
+        )
     try:
         blob = pickle.dumps(problem, protocol=pickle.HIGHEST_PROTOCOL)
     except Exception as exc:

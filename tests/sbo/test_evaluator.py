@@ -172,6 +172,26 @@ def test_unpicklable_problem_is_a_clear_error():
     assert next(iter(out.values())).ok
 
 
+def test_problem_defined_in_main_script_is_a_clear_error():
+    proc = _run_child(
+        """
+        import numpy as np
+        from sbo.evaluator import EvaluatorError, ProcessEvaluator, Task
+        from sbo.problem import Outcome
+        class Local:
+            input_names, output_names, bounds = ("a",), ("y",), np.array([[0.0, 1.0]])
+            def evaluate(self, x):
+                return Outcome(y=(1.0,))
+        try:
+            ProcessEvaluator(1).run(Local(), [Task("k", (0.5,))])
+        except EvaluatorError as e:
+            print("REFUSED", e)
+        """
+    )
+    stdout, stderr = proc.communicate(timeout=60)
+    assert "REFUSED" in stdout and "defined in the __main__ script" in stdout, stderr
+
+
 def test_empty_task_list_and_closed_evaluator():
     pool = ProcessEvaluator(2)
     assert list(pool.run(Sphere(), [])) == []
