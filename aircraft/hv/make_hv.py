@@ -72,7 +72,10 @@ def basic_tables() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     # subsonic lift/L/D by ~10 %, so CL is scaled by 1.10 below M 0.8 (M 0.25/0.6 rows; the
     # M 0.9 row is left as tabulated, Mach interpolation fades the factor out).  Added by the
     # ALIP lead: without it the vehicle cannot fly the Shuttle's 300 KEAS -> 195 KEAS profile.
-    cl = {m: _fit(A_DATA, v, 3, ALPHA) * (CL_FLIGHT_FACTOR if m < 0.8 else 1.0) for m, v in CL_DATA.items()}
+    cl = {
+        m: _fit(A_DATA, v, 3, ALPHA) * (CL_FLIGHT_FACTOR if m < 0.8 else 1.0)
+        for m, v in CL_DATA.items()
+    }
     # CD as a smooth function of alpha: quartic fit; beyond the data (alpha < 0) mirror the
     # polar about the zero-lift angle (about 1 deg) so that drag rises again at negative lift.
     cd = {}
@@ -179,51 +182,200 @@ def aero_xml() -> str:
     cl, cd, cm = basic_tables()
     out = []
     A, M = "aero/alpha-deg", "velocities/mach"
-    out.append(table2("aero/data/CL_basic", A, M, ALPHA, MACH, cl,
-                      "CL basic (de=0, BF=0, SB closed, gear up). S4 SSU_Aero.csv rotated to wind axes "
-                      "(vehicle-data 2.1); cubic LSQ fit in alpha per Mach, linear in Mach"))
-    out.append(table2("aero/data/CD_basic", A, M, ALPHA, MACH, cd,
-                      "CD basic. S4 (vehicle-data 2.1); quartic LSQ fit in alpha, mirrored about "
-                      "alpha 1 deg below the data; M 0.95 = M 0.9 x 1.12 (drag rise)"))
-    out.append(table2("aero/data/Cm_basic", A, M, ALPHA, MACH, cm,
-                      "Cm basic about AERORP (MRC). S4 (vehicle-data 2.1); quadratic LSQ fit over "
-                      "alpha 0..20 (alpha 25 spikes dropped, vehicle-data 8)"))
+    out.append(
+        table2(
+            "aero/data/CL_basic",
+            A,
+            M,
+            ALPHA,
+            MACH,
+            cl,
+            "CL basic (de=0, BF=0, SB closed, gear up). S4 SSU_Aero.csv rotated to wind axes "
+            "(vehicle-data 2.1); cubic LSQ fit in alpha per Mach, linear in Mach",
+        )
+    )
+    out.append(
+        table2(
+            "aero/data/CD_basic",
+            A,
+            M,
+            ALPHA,
+            MACH,
+            cd,
+            "CD basic. S4 (vehicle-data 2.1); quartic LSQ fit in alpha, mirrored about "
+            "alpha 1 deg below the data; M 0.95 = M 0.9 x 1.12 (drag rise)",
+        )
+    )
+    out.append(
+        table2(
+            "aero/data/Cm_basic",
+            A,
+            M,
+            ALPHA,
+            MACH,
+            cm,
+            "Cm basic about AERORP (MRC). S4 (vehicle-data 2.1); quadratic LSQ fit over "
+            "alpha 0..20 (alpha 25 spikes dropped, vehicle-data 8)",
+        )
+    )
     E = "fcs/elevon-pos-deg"
     ncol = len(MACH)
-    out.append(table2("aero/data/dCL_elevon", E, M, ELEVON, MACH, np.outer(DCL_E, np.ones(ncol)),
-                      "Elevon lift increment, S4 SSU_Elevon.csv M 0.25 alpha 5 (vehicle-data 2.5); + = TE down"))
-    out.append(table2("aero/data/dCD_elevon", E, M, ELEVON, MACH, np.outer(DCD_E, np.ones(ncol)),
-                      "Elevon drag increment, S4 (vehicle-data 2.5)"))
-    out.append(table2("aero/data/dCm_elevon", E, M, ELEVON, MACH, _mach_blend(DCM_E),
-                      "Elevon pitching-moment increment, S4 M 0.25/0.6/0.9 (vehicle-data 2.5)"))
+    out.append(
+        table2(
+            "aero/data/dCL_elevon",
+            E,
+            M,
+            ELEVON,
+            MACH,
+            np.outer(DCL_E, np.ones(ncol)),
+            "Elevon lift increment, S4 SSU_Elevon.csv M 0.25 alpha 5 (vehicle-data 2.5); + = TE down",
+        )
+    )
+    out.append(
+        table2(
+            "aero/data/dCD_elevon",
+            E,
+            M,
+            ELEVON,
+            MACH,
+            np.outer(DCD_E, np.ones(ncol)),
+            "Elevon drag increment, S4 (vehicle-data 2.5)",
+        )
+    )
+    out.append(
+        table2(
+            "aero/data/dCm_elevon",
+            E,
+            M,
+            ELEVON,
+            MACH,
+            _mach_blend(DCM_E),
+            "Elevon pitching-moment increment, S4 M 0.25/0.6/0.9 (vehicle-data 2.5)",
+        )
+    )
     S = "fcs/speedbrake-pos-deg"
-    out.append(table2("aero/data/dCL_speedbrake", S, M, SB, MACH, np.outer(DCL_SB, np.ones(ncol)),
-                      "Speedbrake lift increment, S4 M 0.25 alpha 10 (vehicle-data 2.3)"))
-    out.append(table2("aero/data/dCD_speedbrake", S, M, SB, MACH, _mach_blend(DCD_SB),
-                      "Speedbrake drag increment, S4 (vehicle-data 2.3), M 0.25/0.6 at alpha 10, M 0.9 at alpha 5"))
-    out.append(table2("aero/data/dCm_speedbrake", S, M, SB, MACH, _mach_blend(DCM_SB),
-                      "Speedbrake pitching-moment increment (nose up), S4 (vehicle-data 2.3)"))
+    out.append(
+        table2(
+            "aero/data/dCL_speedbrake",
+            S,
+            M,
+            SB,
+            MACH,
+            np.outer(DCL_SB, np.ones(ncol)),
+            "Speedbrake lift increment, S4 M 0.25 alpha 10 (vehicle-data 2.3)",
+        )
+    )
+    out.append(
+        table2(
+            "aero/data/dCD_speedbrake",
+            S,
+            M,
+            SB,
+            MACH,
+            _mach_blend(DCD_SB),
+            "Speedbrake drag increment, S4 (vehicle-data 2.3), M 0.25/0.6 at alpha 10, M 0.9 at alpha 5",
+        )
+    )
+    out.append(
+        table2(
+            "aero/data/dCm_speedbrake",
+            S,
+            M,
+            SB,
+            MACH,
+            _mach_blend(DCM_SB),
+            "Speedbrake pitching-moment increment (nose up), S4 (vehicle-data 2.3)",
+        )
+    )
     ga = ALPHA
-    out.append(table1("aero/data/dCL_gear", A, ga, np.interp(ga, GEAR_A, GEAR_DCL),
-                      "Gear-down lift increment, ADDB DCLLG via S3 (vehicle-data 2.4); x gear/gear-pos-norm"))
-    out.append(table1("aero/data/dCD_gear", A, ga, np.interp(ga, GEAR_A, GEAR_DCD),
-                      "Gear-down drag increment, ADDB DCDLG via S3 (vehicle-data 2.4); x gear/gear-pos-norm"))
+    out.append(
+        table1(
+            "aero/data/dCL_gear",
+            A,
+            ga,
+            np.interp(ga, GEAR_A, GEAR_DCL),
+            "Gear-down lift increment, ADDB DCLLG via S3 (vehicle-data 2.4); x gear/gear-pos-norm",
+        )
+    )
+    out.append(
+        table1(
+            "aero/data/dCD_gear",
+            A,
+            ga,
+            np.interp(ga, GEAR_A, GEAR_DCD),
+            "Gear-down drag increment, ADDB DCDLG via S3 (vehicle-data 2.4); x gear/gear-pos-norm",
+        )
+    )
     dcl, dcd, dcm = ground_tables()
     H = "aero/h_b-mac-ft"
-    out.append(table2("aero/data/dCL_ground", H, A, HB, GE_ALPHA, dcl,
-                      "Ground-effect lift increment vs h/b, S4 SSU_GroundEffect.csv de=0 (vehicle-data 2.8); "
-                      "scaled with (alpha-1 deg), capped at alpha 16"))
-    out.append(table2("aero/data/dCD_ground", H, A, HB, GE_ALPHA, dcd,
-                      "Ground-effect drag increment (converted row), S4 (vehicle-data 2.8)"))
-    out.append(table2("aero/data/dCm_ground", H, A, HB, GE_ALPHA, dcm,
-                      "Ground-effect Cm increment: nose up at alpha 8, nose down at alpha >= 12 (vehicle-data 2.8)"))
+    out.append(
+        table2(
+            "aero/data/dCL_ground",
+            H,
+            A,
+            HB,
+            GE_ALPHA,
+            dcl,
+            "Ground-effect lift increment vs h/b, S4 SSU_GroundEffect.csv de=0 (vehicle-data 2.8); "
+            "scaled with (alpha-1 deg), capped at alpha 16",
+        )
+    )
+    out.append(
+        table2(
+            "aero/data/dCD_ground",
+            H,
+            A,
+            HB,
+            GE_ALPHA,
+            dcd,
+            "Ground-effect drag increment (converted row), S4 (vehicle-data 2.8)",
+        )
+    )
+    out.append(
+        table2(
+            "aero/data/dCm_ground",
+            H,
+            A,
+            HB,
+            GE_ALPHA,
+            dcm,
+            "Ground-effect Cm increment: nose up at alpha 8, nose down at alpha >= 12 (vehicle-data 2.8)",
+        )
+    )
     B = "fcs/bodyflap-pos-deg"
-    out.append(table2("aero/data/dCL_bodyflap", B, M, BF, MACH, np.outer(DCL_BF, np.ones(ncol)),
-                      "Body-flap lift increment, S4 SSU_BodyFlap.csv M 0.25 alpha 5 (vehicle-data 2.6)"))
-    out.append(table2("aero/data/dCD_bodyflap", B, M, BF, MACH, np.outer(DCD_BF, np.ones(ncol)),
-                      "Body-flap drag increment, S4 (vehicle-data 2.6)"))
-    out.append(table2("aero/data/dCm_bodyflap", B, M, BF, MACH, _mach_blend(DCM_BF),
-                      "Body-flap Cm increment, S4 (vehicle-data 2.6)"))
+    out.append(
+        table2(
+            "aero/data/dCL_bodyflap",
+            B,
+            M,
+            BF,
+            MACH,
+            np.outer(DCL_BF, np.ones(ncol)),
+            "Body-flap lift increment, S4 SSU_BodyFlap.csv M 0.25 alpha 5 (vehicle-data 2.6)",
+        )
+    )
+    out.append(
+        table2(
+            "aero/data/dCD_bodyflap",
+            B,
+            M,
+            BF,
+            MACH,
+            np.outer(DCD_BF, np.ones(ncol)),
+            "Body-flap drag increment, S4 (vehicle-data 2.6)",
+        )
+    )
+    out.append(
+        table2(
+            "aero/data/dCm_bodyflap",
+            B,
+            M,
+            BF,
+            MACH,
+            _mach_blend(DCM_BF),
+            "Body-flap Cm increment, S4 (vehicle-data 2.6)",
+        )
+    )
     return "\n\n".join(out)
 
 
