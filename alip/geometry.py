@@ -24,6 +24,7 @@ i-loads are infeasible.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from functools import lru_cache
@@ -109,6 +110,23 @@ class Geometry:
         _, _, d2h = self._profile(np.asarray(x, dtype=float))
         return d2h
 
+    def x_at_height_ft(self, h_ft: float) -> float:
+        """x (ft) where the geometric path (steep glide, circle, exponential) passes ``h_ft``."""
+        if h_ft >= self.h_cloop_ft:
+            return self.x_zero_ft - h_ft / self.tan_steep
+        if h_ft >= self.h_exp_ft:  # circle: u = -sqrt(R² - (h_center - h)²)
+            return self.x_center_ft - math.sqrt(self.r_flare_ft**2 - (self.h_center_ft - h_ft) ** 2)
+        # exponential: monotone decreasing; Newton from the shallow-line estimate
+        x = max(self.x_exp_ft, self.x_aim_ft - h_ft / self.tan_shallow)
+        for _ in range(60):
+            e = math.exp((self.x_exp_ft - x) / self.sigma_ft)
+            f = (self.x_aim_ft - x) * self.tan_shallow + self.h_decay_ft * e - h_ft
+            step = f / (-self.tan_shallow - self.h_decay_ft / self.sigma_ft * e)
+            x -= step
+            if abs(step) < 1e-9:
+                break
+        return x
+
     def _profile(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         x = np.asarray(x, dtype=float)
         h = np.empty_like(x)
@@ -144,36 +162,6 @@ def _junction_newton() -> ca.Function:
     residual = h2 - (x_aim - x) * t2 + sigma * (dh2 + t2)
     f = ca.Function("junction", [x, p], [residual])
     return ca.rootfinder("junction_newton", "newton", f, {"abstol": 1e-9, "max_iter": 50})
-
-
-def _line_crossing(h_target: float, geometry_args: dict) -> float:
-    """x where the (steep glide, circle, exponential) path passes height ``h_target``."""
-    g = geometry_args
-    if h_target >= g["h_cloop_ft"]:
-        return g["x_zero_ft"] - h_target / g["tan_steep"]
-    if h_target >= g["h_exp_ft"]:
-        # circle: h_center - sqrt(R² - u²) = h  ->  u = -sqrt(R² - (h_center - h)²)
-        return g["x_center_ft"] - math.sqrt(
-            g["r_flare_ft"] ** 2 - (g["h_center_ft"] - h_target) ** 2
-        )
-    # exponential: monotone decreasing; Newton from the shallow-line estimate
-    t2, hd, sig, xe, xa = (
-        g["tan_shallow"],
-        g["h_decay_ft"],
-        g["sigma_ft"],
-        g["x_exp_ft"],
-        g["x_aim_ft"],
-    )
-    x = max(xe, xa - h_target / t2)
-    for _ in range(60):
-        e = math.exp((xe - x) / sig)
-        f = (xa - x) * t2 + hd * e - h_target
-        df = -t2 - hd / sig * e
-        step = f / df
-        x -= step
-        if abs(step) < 1e-9:
-            break
-    return x
 
 
 def build_geometry(iloads: ILoads) -> Geometry:
@@ -245,21 +233,7 @@ def build_geometry(iloads: ILoads) -> Geometry:
             f"circle-exponential junction at h={h_exp:.1f} ft is below the final flare "
             f"h_final_flare_ft={il.h_final_flare_ft:g}",
         )
-    args = dict(
-        x_zero_ft=il.x_zero_ft,
-        tan_steep=t1,
-        h_cloop_ft=il.h_cloop_ft,
-        h_exp_ft=h_exp,
-        x_center_ft=x_center,
-        h_center_ft=h_center,
-        r_flare_ft=r,
-        tan_shallow=t2,
-        h_decay_ft=h_decay,
-        sigma_ft=sigma,
-        x_exp_ft=x_exp,
-        x_aim_ft=il.x_aim_ft,
-    )
-    return Geometry(
+    geo = Geometry(
         tan_steep=t1,
         tan_shallow=t2,
         x_zero_ft=il.x_zero_ft,
@@ -277,9 +251,14 @@ def build_geometry(iloads: ILoads) -> Geometry:
         h_decay_ft=h_decay,
         sigma_ft=sigma,
         x_aim_ft=il.x_aim_ft,
-        x_gear_ft=_line_crossing(il.h_gear_ft, args),
+        x_gear_ft=math.nan,
         h_gear_ft=il.h_gear_ft,
-        x_final_flare_ft=_line_crossing(il.h_final_flare_ft, args),
+        x_final_flare_ft=math.nan,
         h_final_flare_ft=il.h_final_flare_ft,
         junction_slope_deg=math.degrees(math.atan(slope_exp)),
+    )
+    return dataclasses.replace(
+        geo,
+        x_gear_ft=geo.x_at_height_ft(il.h_gear_ft),
+        x_final_flare_ft=geo.x_at_height_ft(il.h_final_flare_ft),
     )
