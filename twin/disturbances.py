@@ -10,8 +10,13 @@ from twin.slosh import SloshParams
 
 __all__ = ["Disturbances", "TURBULENCE_LEVELS"]
 
-#: Turbulence levels -> JSBSim MIL-F-8785C/MIL-HDBK-1797 (Tustin) severity index.
+#: Turbulence levels -> JSBSim MIL-F-8785C/MIL-HDBK-1797 (Tustin) probability-of-exceedance index
+#: (3 = 1e-2 light, 4 = 1e-3 moderate, 6 = 1e-5 severe).
 TURBULENCE_LEVELS = {"none": 0, "light": 3, "moderate": 4, "severe": 6}
+#: Wind speed at 20 ft AGL that sets the low-altitude turbulence intensity, kt.  Two thirds to one
+#: half of MIL-F-8785C's 15 / 30 / 45 kt: at the full values the tracker loses the approach in
+#: moderate and severe turbulence (the twin then reports crashed / diverged).
+TURBULENCE_WIND_20FT_KT = {"none": 0.0, "light": 10.0, "moderate": 15.0, "severe": 22.5}
 _WIND_MAX_KT = 40.0
 
 

@@ -11,6 +11,7 @@ import math
 import time
 from typing import Any
 
+from twin import guidance
 from twin.constants import (
     CONTROL_EVERY,
     FDM_DT_S,
@@ -164,7 +165,7 @@ class _Flight(FlightSetup):
         notch_nz = NotchFilter(self.dist.flex_params.freq_hz, FDM_DT_S * CONTROL_EVERY)
         notch_q.reset(0.0)
         notch_nz.reset(n_nz.get_double_value())
-        l_acc = (self.geo.cg_x_in - self.dist.flex_params.accel_x_in) / 12.0
+        l_acc = guidance.NZ_LEAD_FT
         s_ref, c_ref = self.geo.wing_area_ft2, self.geo.chord_ft
         lift_scale = self.vehicle.lift
         lat0 = n_lat.get_double_value()
@@ -268,8 +269,8 @@ class _Flight(FlightSetup):
                     break
                 # ------------------------------------------------ flex, slosh, sensors
                 q_meas = q
-                # normal accelerometer at the forward station (near the elevon centre of
-                # percussion): sees nz + l q'/g, which removes the elevon's non-minimum phase
+                # blended load factor NZ_LEAD_FT ahead of the CG (see twin.guidance): removes
+                # the elevon's direct-lift non-minimum phase; flex adds the accelerometer error
                 nz_meas = nz + l_acc * n_qdot.get_double_value() / G_FPS2
                 m_ext = 0.0
                 if flex is not None:

@@ -56,6 +56,11 @@ Q0_PSF = 150.0
 K_N = 0.35  # rad/s per g
 K_Q = 2.0  # deg elevon per deg/s pitch-rate error
 K_QI = 1.3  # deg elevon per deg pitch-rate error integral
+#: The load factor the DAP feeds back is blended to a point this far ahead of the CG:
+#: n_z + l q'/g (accelerometer n_z plus gyro-derived pitch acceleration).  l ~ 40 ft is the
+#: elevon's centre of percussion (cancels its direct-lift non-minimum phase); the extra lead
+#: damps gust responses.
+NZ_LEAD_FT = 70.0
 # Speedbrake on the steep glide.
 K_SB = 2.0  # deg per kt
 K_SBI = 0.2  # deg per kt s

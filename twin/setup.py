@@ -15,7 +15,7 @@ from typing import Any
 
 import aircraft
 from twin.constants import FDM_DT_S, KT_PER_FPS, RHO0_SLUG_FT3, model_geometry
-from twin.disturbances import TURBULENCE_LEVELS, Disturbances
+from twin.disturbances import TURBULENCE_LEVELS, TURBULENCE_WIND_20FT_KT, Disturbances
 from twin.flex import FlexMode
 from twin.slosh import Slosh
 from twin.vehicle import Vehicle
@@ -87,7 +87,7 @@ class FlightSetup:
             fdm["atmosphere/turb-type"] = 3
             fdm["atmosphere/turbulence/milspec/severity"] = sev
             fdm["atmosphere/turbulence/milspec/windspeed_at_20ft_AGL-fps"] = (
-                15.0 * _FPS_PER_KT * sev / 4.0
+                TURBULENCE_WIND_20FT_KT[d.turbulence] * _FPS_PER_KT
             )
         return fdm
 
