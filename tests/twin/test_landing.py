@@ -114,3 +114,11 @@ def test_crosswind_holds_the_centre_line():
     assert abs(log["y_ft"][-1]) < 15.0
     assert np.abs(log["phi_deg"]).max() < 10.0
     assert 1.0 <= cross.sink_rate_fps <= 5.0
+
+
+@pytest.mark.parametrize("seed", [1, 2])
+def test_moderate_turbulence_lands(seed, nominal):
+    td = flight(twin.Vehicle(), twin.Disturbances(turbulence="moderate", seed=seed))
+    assert td.status == "ok", td.reason
+    assert 1.0 <= td.sink_rate_fps <= 6.0
+    assert td.to_dict()["sink_rate_fps"] != nominal.sink_rate_fps
