@@ -66,6 +66,10 @@ class Disturbances:
                 raise ValueError(
                     f"{name}={v!r} is out of range [-{_WIND_MAX_KT}, {_WIND_MAX_KT}] kt"
                 )
+        if not isinstance(self.flex_params, FlexParams):
+            raise ValueError(f"flex_params must be a twin.FlexParams, got {self.flex_params!r}")
+        if not isinstance(self.slosh_params, SloshParams):
+            raise ValueError(f"slosh_params must be a twin.SloshParams, got {self.slosh_params!r}")
         if self.turbulence not in TURBULENCE_LEVELS:
             raise ValueError(
                 f"turbulence={self.turbulence!r} is not one of {sorted(TURBULENCE_LEVELS)}"

@@ -112,3 +112,12 @@ def test_timing_constants_come_from_the_xml():
     assert twin.SPEEDBRAKE_RATE_DPS == props["fcs/speedbrake-rate-dps"]
     assert 1.0 <= twin.GEAR_DEPLOY_TIME_S <= 10.0
     assert 5.0 <= twin.SPEEDBRAKE_RATE_DPS <= 20.0
+
+
+def test_mode_params_type_checked():
+    with pytest.raises(ValueError, match="flex_params"):
+        twin.Disturbances(flex_params={"freq_hz": 4.0})
+    with pytest.raises(ValueError, match="slosh_params"):
+        twin.Disturbances(slosh_params=None)
+    d = twin.Disturbances(flex_params=twin.FlexParams(freq_hz=3.0))
+    assert d.flex_params.freq_hz == 3.0
