@@ -7,7 +7,7 @@
   (a stand-in for a simulation), serially and with 2 worker processes. Goal: >= 1.8x.
   ``--landing`` measures the real landing problem (ALIP + twin) instead.
 
-Usage: ``python benchmarks/bench_sbo.py [--reps 5] [--delay 0.1] [--tasks 40] [--landing]``
+Usage: ``python benchmarks/bench_sbo.py [--reps 5] [--delay 0.1] [--tasks 40] [--landing] [--no-tuned]``
 """
 
 from __future__ import annotations
@@ -64,19 +64,38 @@ def main() -> None:
     ap.add_argument("--delay", type=float, default=0.1, help="sleep per evaluation, s")
     ap.add_argument("--tasks", type=int, default=40)
     ap.add_argument("--landing", action="store_true", help="throughput of the real landing problem")
+    ap.add_argument(
+        "--no-tuned",
+        dest="tuned",
+        action="store_false",
+        help="skip the rows with Optuna-tuned hyper-parameters (saves ~1 min)",
+    )
     args = ap.parse_args()
 
     import torch
 
     print(f"# bench_sbo  (torch {torch.__version__}, intra-op threads in fit/search: 1)")
     print("\n## per-iteration overhead (13 inputs, 3 outputs; median of", args.reps, "runs)\n")
-    print("| points | train s | search s (100 x 500) | total s | goal <= 2 s |")
+    print("| points | network | train s | search s (100 x 500) | total s | goal <= 2 s |")
     print("|---:|---:|---:|---:|:---:|")
-    for n in (400, 500):
-        o = overhead(n, args.reps)
+    rows = [(n, "default", None) for n in (400, 500)]
+    if args.tuned:
+        from sbo.config import LoopConfig
+        from sbo.problems import LandingLike
+        from sbo.search import sobol
+        from sbo.tuning import tune
+
+        p, cfg = LandingLike(), LoopConfig()
+        X = sobol(400, p.bounds, 0)
+        t = tune(X, np.array([p.f(x) for x in X]), 0, cfg.tuning, cfg.train)
+        h = t.hyper
+        label = f"tuned {h.n_layers}x{h.width}, batch {h.batch_size} (study {t.wall_s:.0f} s)"
+        rows += [(n, label, h) for n in (400, 500)]
+    for n, label, hyper in rows:
+        o = overhead(n, args.reps, hyper)
         tot = o["train_s"] + o["search_s"]
         ok = "yes" if tot <= 2.0 else "no"
-        print(f"| {n} | {o['train_s']:.2f} | {o['search_s']:.2f} | {tot:.2f} | {ok} |")
+        print(f"| {n} | {label} | {o['train_s']:.2f} | {o['search_s']:.2f} | {tot:.2f} | {ok} |")
 
     if args.landing:
         from sbo.landing import LandingProblem

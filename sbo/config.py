@@ -60,8 +60,8 @@ class HyperParams:
 
     n_layers: int = 2
     width: int = 64
-    lr: float = 3e-3
-    batch_size: int = 32
+    lr: float = 5e-3
+    batch_size: int = 64
     weight_decay: float = 1e-6
 
     def __post_init__(self) -> None:
@@ -101,7 +101,7 @@ class TrainConfig:
     """
 
     max_epochs: int = 300
-    patience: int = 30
+    patience: int = 25
     val_fraction: float = 0.2
     threads: int = 1
 
@@ -178,7 +178,7 @@ class TuningConfig:
     layers: tuple[int, int] = (1, 3)
     width: tuple[int, int] = (16, 128)
     lr: tuple[float, float] = (1e-3, 2e-2)
-    batch_sizes: tuple[int, ...] = (32, 64, 128)
+    batch_sizes: tuple[int, ...] = (64, 128, 256)
     weight_decay: tuple[float, float] = (1e-8, 1e-3)
 
     def __post_init__(self) -> None:
