@@ -117,7 +117,7 @@ class InputSearch:
                 with torch.no_grad():
                     better = loss < best_loss
                     best_loss = torch.where(better, loss, best_loss)
-                    best_u[better] = u[better]
+                    best_u = torch.where(better[:, None], u, best_u)
                 if step == cfg.steps:
                     break
                 loss.sum().backward()

@@ -95,6 +95,7 @@ class Surrogate:
         self.net: torch.nn.Sequential | None = None
         self.info = FitInfo()
         self._x_mean = self._x_std = self._y_mean = self._y_std = None
+        self._scaling: tuple[torch.Tensor, ...] | None = None
 
     # --------------------------------------------------------------- training
     def fit(self, X: np.ndarray, Y: np.ndarray, seed: int) -> Surrogate:
@@ -160,6 +161,7 @@ class Surrogate:
                 err = torch.mean(torch.abs(net(xv) - yv), dim=0).numpy() * self._y_std
         net.requires_grad_(False)
         self.net = net
+        self._scaling = None
         self.info = FitInfo(
             val_mae=tuple(float(e) for e in err),
             val_mae_std=float(best),
@@ -180,10 +182,12 @@ class Surrogate:
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         """Differentiable prediction: ``x`` (..., d) physical -> (..., n) physical (float64)."""
         net = self._check()
-        xm = torch.as_tensor(self._x_mean, dtype=x.dtype)
-        xsd = torch.as_tensor(self._x_std, dtype=x.dtype)
-        ym = torch.as_tensor(self._y_mean, dtype=x.dtype)
-        ysd = torch.as_tensor(self._y_std, dtype=x.dtype)
+        if self._scaling is None or self._scaling[0].dtype != x.dtype:
+            self._scaling = tuple(
+                torch.as_tensor(a, dtype=x.dtype)
+                for a in (self._x_mean, self._x_std, self._y_mean, self._y_std)
+            )
+        xm, xsd, ym, ysd = self._scaling
         return net((x - xm) / xsd) * ysd + ym
 
     def predict(self, X: np.ndarray) -> np.ndarray:
