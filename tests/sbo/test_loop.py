@@ -222,3 +222,16 @@ def test_objective_output_mismatch_rejected():
         Loop(Quadratic(), Objective(targets=(0.0, 1.0)))
     with pytest.raises(ValueError, match="unknown outputs"):
         Loop(Quadratic(), config=fast(stop=StopConfig(tolerances={"zz": 1.0})))
+
+
+def test_two_workers_same_decisions_as_serial():
+    from sbo.evaluator import make_evaluator
+
+    cfg = fast(n_initial=24, max_iterations=3)
+    serial = run(Quadratic(), cfg).decisions()
+    ev = make_evaluator(workers=2)
+    try:
+        pooled = Loop(Quadratic(), config=cfg, evaluator=ev).run().decisions()
+    finally:
+        ev.close()
+    assert pooled == serial
