@@ -78,7 +78,7 @@ class SloshParams:
 class Slosh:
     """State of the slosh mass during one flight (xi ft forward, xi' ft/s)."""
 
-    __slots__ = ("p", "xi", "xi_dot", "xi_ddot", "_m", "_w1", "_z", "_nz", "_travel")
+    __slots__ = ("p", "xi", "xi_dot", "xi_ddot", "_m", "_w1", "_z", "_nz", "_travel", "_cache")
 
     def __init__(self, params: SloshParams) -> None:
         self.p = params
@@ -87,6 +87,7 @@ class Slosh:
         self._z = params.zeta
         self._nz = 1.0
         self._travel = params.travel_ft
+        self._cache: dict[tuple[int, float], tuple[float, float, float, float, float]] = {}
         self.xi = 0.0
         self.xi_dot = 0.0
         self.xi_ddot = 0.0
@@ -104,18 +105,31 @@ class Slosh:
         self.xi_ddot = 0.0
 
     def step(self, fx_fps2: float, nz_g: float, h_s: float) -> None:
-        """Advance by ``h_s`` under body-x specific force ``fx_fps2`` and load factor ``nz_g``."""
-        w = self.omega(nz_g)
+        """Advance by ``h_s`` under body-x specific force ``fx_fps2`` and load factor ``nz_g``.
+
+        The frequency follows n_z in steps of 0.005 g (transition matrices cached per step).
+        """
+        key = (round(nz_g * 200.0), h_s)
+        m = self._cache.get(key)
+        if m is None:
+            w = self.omega(key[0] / 200.0)
+            a, b = oscillator_step(1.0, 0.0, 0.0, w, self._z, h_s)
+            c, d = oscillator_step(0.0, 1.0, 0.0, w, self._z, h_s)
+            m = self._cache[key] = (a, c, b, d, w)
+        a, c, b, d, w = m
         self._nz = nz_g
         u = -fx_fps2
-        xi, v = oscillator_step(self.xi, self.xi_dot, u, w, self._z, h_s)
+        xp = u / (w * w)
+        dx = self.xi - xp
+        xi = xp + a * dx + c * self.xi_dot
+        v = b * dx + d * self.xi_dot
         lim = self._travel
         if xi > lim:
             xi, v = lim, min(v, 0.0)
         elif xi < -lim:
             xi, v = -lim, max(v, 0.0)
         self.xi, self.xi_dot = xi, v
-        self.xi_ddot = u - 2.0 * self._z * w * self.xi_dot - w * w * self.xi
+        self.xi_ddot = u - 2.0 * self._z * w * v - w * w * xi
 
     def force_x_lbf(self) -> float:
         """Reaction on the vehicle along body x (forward +), lbf."""
