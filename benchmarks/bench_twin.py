@@ -5,7 +5,7 @@ Usage: ``python benchmarks/bench_twin.py [--repeats 10] [--workers 2] [--json]``
 * landing: median wall time of ``twin.fly`` on the nominal ALIP reference (flex and slosh on),
 * bare: the same number of ``fdm.run()`` steps of the same model, from the same initial state,
   with no guidance, sensors or checks in the loop (plus the model load, as in a flight),
-* ratio landing / bare (goal <= 1.5),
+* ratio landing / bare (goal <= 1.5): of the medians, and the median of adjacent pairs,
 * throughput: flights per second with ``--workers`` processes (fresh FDM per flight).
 """
 
@@ -82,6 +82,9 @@ def main() -> None:
         fly_s.append(twin.fly(ref).wall_s)
         bare_s.append(_bare(steps))
     med_fly, med_bare = statistics.median(fly_s), statistics.median(bare_s)
+    # each landing is timed next to its bare twin: the median of the pair ratios is robust to
+    # the load of a shared machine drifting during the run
+    pair_ratio = statistics.median(f / b for f, b in zip(fly_s, bare_s, strict=True))
     n_par = max(4 * a.workers, a.repeats)
     with ProcessPoolExecutor(a.workers) as ex:
         list(ex.map(_fly_once, range(a.workers)))  # warm the workers
@@ -94,6 +97,7 @@ def main() -> None:
         "landing_median_s": med_fly,
         "bare_median_s": med_bare,
         "ratio": med_fly / med_bare,
+        "ratio_of_pairs": pair_ratio,
         "us_per_step_landing": 1e6 * med_fly / steps,
         "us_per_step_bare": 1e6 * med_bare / steps,
         "workers": a.workers,
@@ -106,7 +110,10 @@ def main() -> None:
         return
     print(f"twin landing (nominal, flex+slosh on): median {med_fly * 1e3:.1f} ms over {a.repeats}")
     print(f"bare fdm.run() x {steps}          : median {med_bare * 1e3:.1f} ms")
-    print(f"ratio landing / bare               : {out['ratio']:.2f}  (goal <= 1.5)")
+    print(
+        f"ratio landing / bare               : {out['ratio']:.2f} of medians, "
+        f"{pair_ratio:.2f} median of pairs (goal <= 1.5)"
+    )
     print(
         f"per step                           : {out['us_per_step_landing']:.2f} vs {out['us_per_step_bare']:.2f} us"
     )

@@ -139,7 +139,7 @@ class _Flight(FlightSetup):
         n_fbx_g = node("forces/fbx-gear-lbs")
         n_fbz_g = node("forces/fbz-gear-lbs")
         n_dcle = node("aero/data/dCL_elevon")
-        n_mass = node("inertia/mass-slugs")
+        inv_mass = 1.0 / node("inertia/mass-slugs").get_double_value()  # no fuel burn: constant
         n_elev_cmd = node("fcs/elevon-cmd-deg")
         n_elev = node("fcs/elevon-pos-deg")
         n_sb_cmd = node("fcs/speedbrake-cmd-deg")
@@ -284,9 +284,7 @@ class _Flight(FlightSetup):
                     nz_meas = notch_nz(nz_meas + flex.nz_error_g())
                     m_ext += flex.moment_lbft(qbar, s_ref, c_ref)
                 if slosh is not None:
-                    fx = (
-                        n_fbx_a.get_double_value() + n_fbx_g.get_double_value()
-                    ) / n_mass.get_double_value()
+                    fx = (n_fbx_a.get_double_value() + n_fbx_g.get_double_value()) * inv_mass
                     slosh.step(fx, nz, dt_c)
                     n_slosh_f.set_double_value(slosh.force_x_lbf())
                     m_ext += slosh.moment_lbft()
