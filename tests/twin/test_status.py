@@ -5,6 +5,8 @@ from __future__ import annotations
 import math
 
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 import twin
 import twin.guidance
@@ -119,3 +121,22 @@ def test_deterministic_and_seeded():
     assert a.status == "ok", a.reason
     assert da == db  # bit-identical
     assert da != dc
+
+
+@settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    drag=st.floats(0.5, 1.5),
+    lift=st.floats(0.5, 1.5),
+    pitch_moment=st.floats(0.5, 1.5),
+    weight=st.one_of(st.none(), st.floats(180_000, 250_000)),
+    wind=st.floats(-40, 40),
+    turbulence=st.sampled_from(["none", "light", "moderate", "severe"]),
+    seed=st.integers(0, 2**31 - 1),
+)
+def test_fly_never_raises(drag, lift, pitch_moment, weight, wind, turbulence, seed):
+    v = twin.Vehicle(drag=drag, lift=lift, pitch_moment=pitch_moment, weight_lb=weight)
+    d = twin.Disturbances(headwind_kt=wind, turbulence=turbulence, seed=seed)
+    td = twin.fly(nominal_reference(), vehicle=v, disturbances=d)
+    assert td.status in twin.STATUSES and td.status != "error", td.reason
+    assert td.reason or td.status == "ok"
+    assert td.wall_s > 0
