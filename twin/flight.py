@@ -11,6 +11,8 @@ import math
 import time
 from typing import Any
 
+import numpy as np
+
 from twin import guidance
 from twin.constants import (
     CONTROL_EVERY,
@@ -37,7 +39,6 @@ _M_FT = 6335439.327 / 0.3048
 _N_FT = 6378137.0 / 0.3048
 _FPS_PER_KT = 1.0 / KT_PER_FPS
 _R2D = 180.0 / math.pi
-_D2R = math.pi / 180.0
 
 
 def sink_limit_fps(weight_lb: float) -> float:
@@ -102,7 +103,7 @@ class _Flight(FlightSetup):
         fdm = self._init_fdm()
         flex = FlexMode(dist.flex_params) if dist.flex else None
         slosh = Slosh(dist.slosh_params) if dist.slosh else None
-        alpha0, de0 = self._trim(fdm, flex, slosh)
+        _, de0 = self._trim(fdm, flex, slosh)
         # steady wind (set after the initial conditions: run_ic resets it); runway heading north
         fdm["atmosphere/wind-north-fps"] = -dist.headwind_kt * _FPS_PER_KT
         fdm["atmosphere/wind-east-fps"] = dist.crosswind_kt * _FPS_PER_KT
@@ -171,7 +172,6 @@ class _Flight(FlightSetup):
         lat0 = n_lat.get_double_value()
         lon0 = n_lon.get_double_value()
         x_cg0 = self.x_cg0
-        h_gear_ctl = float(ref.iloads.h_gear_ft)
         dt_c = FDM_DT_S * CONTROL_EVERY
         t_max = 1.5 * float(ref.touchdown.time_s) + 30.0
         x_runway_end = float(ref.touchdown.x_ft) + 12_000.0
@@ -406,8 +406,6 @@ class _Flight(FlightSetup):
         flight_log = None
         if rows is not None:
             cols = list(zip(*rows, strict=True)) if rows else [[] for _ in LOG_COLUMNS]
-            import numpy as np
-
             flight_log = FlightLog(
                 {n: np.asarray(c, dtype=float) for n, c in zip(LOG_COLUMNS, cols, strict=True)}
             )
@@ -418,7 +416,6 @@ class _Flight(FlightSetup):
             reason = "bounced" if bounced else ""
             if bounced:
                 reason = "landed, main gear bounced"
-        del h_gear_ctl
         if td is None:
             return Touchdown(status, reason, nz_max_g=nz_max, time_s=t, log=flight_log)
         return Touchdown(
