@@ -60,6 +60,8 @@ __all__ = [
 
 _LOG = logging.getLogger(__name__)
 _MAX_ATTEMPTS = 2  # first try + one retry after a worker death
+#: time a worker may take to start up and unpickle the problem before the timeout clock starts
+_START_GRACE_S = 120.0
 
 
 class EvaluatorError(ValueError):
@@ -251,6 +253,8 @@ class _Worker:
         self.task: Task | None = None
         self.attempt = 0
         self.deadline = math.inf
+        self.dispatched = 0.0
+        self.started: float | None = None  # when the worker began evaluating the task
 
     def send(self, msg: Any) -> None:
         self.conn.send(msg)
@@ -363,14 +367,22 @@ class ProcessEvaluator:
                 now = time.monotonic()
                 for i, w in list(busy.items()):
                     if w.deadline <= now:
-                        task = w.task
-                        elapsed = now - (w.deadline - (self.timeout_s or 0.0))
+                        task, started = w.task, w.started
                         del busy[i]
                         self._replace(i)
-                        reason = (
-                            f"timed out after {self.timeout_s:g} s (limit timeout_s); the hung "
-                            f"worker was killed and replaced"
-                        )
+                        if started is None:
+                            reason = (
+                                f"the worker did not start the evaluation within "
+                                f"{_START_GRACE_S + (self.timeout_s or 0):g} s (start-up or "
+                                f"loading the problem hung); it was killed and replaced"
+                            )
+                            elapsed = now - w.dispatched
+                        else:
+                            reason = (
+                                f"timed out after {self.timeout_s:g} s (limit timeout_s); the "
+                                f"hung worker was killed and replaced"
+                            )
+                            elapsed = now - started
                         yield task, Outcome.failure("timeout", reason, elapsed)
         finally:
             for i in list(busy):  # consumer stopped early: abandon in-flight work
@@ -400,8 +412,12 @@ class ProcessEvaluator:
                 else:
                     failed.append((task, Outcome.failure("error", why)))
                 continue
-            w.task, w.attempt = task, attempt
-            w.deadline = time.monotonic() + self.timeout_s if self.timeout_s else math.inf
+            w.task, w.attempt, w.started = task, attempt, None
+            w.dispatched = time.monotonic()
+            # the clock starts when the worker reports it began (after start-up and unpickling)
+            w.deadline = (
+                w.dispatched + _START_GRACE_S + self.timeout_s if self.timeout_s else math.inf
+            )
             busy[i] = w
         return failed
 
@@ -413,6 +429,11 @@ class ProcessEvaluator:
             msg = w.conn.recv()
         except (EOFError, OSError):
             msg = None
+        if msg == ("start",):
+            w.started = time.monotonic()
+            if self.timeout_s:
+                w.deadline = w.started + self.timeout_s
+            return None
         del busy[i]
         w.task, w.deadline = None, math.inf
         if msg is not None:
@@ -486,6 +507,10 @@ def _worker_main(fd: int, deathsig: int = 0) -> None:
             except BaseException as exc:  # noqa: BLE001 - reported per task
                 problem, load_error = None, _exception_reason(exc)
             continue
+        try:
+            conn.send(("start",))  # the parent's timeout clock starts now
+        except (OSError, ValueError):
+            return
         if problem is None:
             out = Outcome.failure("error", f"cannot load the problem in the worker: {load_error}")
         else:

@@ -115,6 +115,21 @@ class Faulty:
         return Outcome(y=y)
 
 
+def _slow_load(load_s: float) -> SlowToLoad:
+    time.sleep(load_s)  # like importing JSBSim/casadi/torch in a fresh worker
+    return SlowToLoad(load_s=load_s)
+
+
+@dataclass(frozen=True)
+class SlowToLoad(Sphere):
+    """A problem whose unpickling takes ``load_s`` seconds."""
+
+    load_s: float = 1.0
+
+    def __reduce__(self):
+        return (_slow_load, (self.load_s,))
+
+
 class Unpicklable:
     """A problem holding a lambda: cannot be shipped to worker processes."""
 

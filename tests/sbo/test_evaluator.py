@@ -15,6 +15,7 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "reliability"))
 
+import faults  # noqa: E402
 from faults import Faulty, Sphere, Unpicklable  # noqa: E402
 
 from sbo.evaluator import (  # noqa: E402
@@ -127,6 +128,14 @@ def test_hung_simulation_times_out_and_worker_is_replaced():
         assert elapsed < 15
         assert pool.started == 4  # two hung workers replaced
         assert all(o.ok for o in dict(pool.run(Sphere(), TASKS[:4])).values())
+
+
+def test_timeout_clock_starts_after_slow_problem_loading():
+    """Unpickling a problem that imports heavy modules must not eat into the timeout."""
+    problem = faults.SlowToLoad(load_s=1.5)
+    with ProcessEvaluator(2, timeout_s=0.5) as pool:
+        out = collect(pool, problem, TASKS[:4])
+    assert all(o.ok for o in out.values()), {t.key: o.reason for t, o in out.items()}
 
 
 def test_worker_killing_itself_is_retried_once_then_error(tmp_path):
