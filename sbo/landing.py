@@ -69,6 +69,8 @@ def parse_aero(text: str) -> dict[str, float]:
             v = float(value)
         except ValueError:
             raise ValueError(f"--aero {key}={value!r} is not a number") from None
+        if key in out:
+            raise ValueError(f"--aero key {key!r} given twice")
         if not (v > 0 and np.isfinite(v)):
             raise ValueError(f"--aero {key}={v} must be a positive finite scale factor")
         out[key] = v

@@ -10,7 +10,6 @@ from __future__ import annotations
 import dataclasses
 import sys
 from collections.abc import Sequence
-from pathlib import Path
 from typing import Any
 
 from sbo.cli import ObjectiveSettings, RunPlan, parse
@@ -41,6 +40,8 @@ def build_problem(plan: RunPlan) -> Any:
             return LandingProblem(vehicle=vehicle)
         except ImportError as exc:
             raise ConfigError(f"the landing problem needs alip and twin: {exc}") from None
+        except ValueError as exc:  # e.g. a scale factor outside the twin's range
+            raise ConfigError(f"--aero {aero}: {exc}") from None
     if aero:
         raise ConfigError(f"--aero applies to --problem landing only, not {name!r}")
     if name in PROBLEMS:
@@ -105,13 +106,17 @@ def _open_store(plan: RunPlan, fingerprint: dict):
     from sbo.store import Store, StoreError
 
     path = plan.store_path
-    if plan.overwrite:
-        for suffix in ("", "-wal", "-shm"):
-            Path(str(path) + suffix).unlink(missing_ok=True)
     if plan.resume and not path.exists():
         raise ConfigError(f"--resume: store {path} does not exist")
     try:
-        store = Store(path, run_id=plan.run.run_id, fingerprint=fingerprint, create=not plan.resume)
+        # --overwrite clears this run under the run lock (refused while another process runs it)
+        store = Store(
+            path,
+            run_id=plan.run.run_id,
+            fingerprint=fingerprint,
+            create=not plan.resume,
+            overwrite=plan.overwrite,
+        )
     except StoreError as exc:
         raise ConfigError(str(exc).splitlines()[0] if str(exc) else type(exc).__name__) from None
     if not plan.resume and len(store) > 0:
@@ -163,6 +168,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     from sbo.loop import Loop
     from sbo.report import write_report
+    from sbo.store import StoreError
 
     try:
         with store:
@@ -187,6 +193,14 @@ def main(argv: Sequence[str] | None = None) -> int:
             result.save_json(out / "results.json")
             store.export_csv(out / "evaluations.csv")
             report = write_report(result, out, title=f"SBO run: {plan.run.problem}")
+    except (StoreError, OSError) as exc:  # e.g. disk full mid-run: what is stored is kept
+        first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        print(
+            f"{prog}: error: {first}; the store keeps every finished evaluation, continue "
+            "with --resume",
+            file=sys.stderr,
+        )
+        return 1
     finally:
         evaluator.close()
     red = result.reduction
