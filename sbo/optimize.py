@@ -2,7 +2,8 @@
 
 Writes into ``--out``: ``store.sqlite`` (default store), ``results.json``, ``report.md``,
 ``best_loss.png`` + ``best_loss.csv``, ``history.csv`` and ``evaluations.csv``.
-Exit codes: 0 done, 2 bad flag/config/store, 130 interrupted (resume with ``--resume``).
+Exit codes: 0 done, 2 bad flag/config/store, 1 store/disk failure mid-run (resumable),
+130 interrupted (resume with ``--resume``).
 """
 
 from __future__ import annotations
