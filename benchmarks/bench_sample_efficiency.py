@@ -93,7 +93,7 @@ def baseline_options(name: str, args: argparse.Namespace, seed: int) -> dict[str
     if name == "botorch":
         return {
             "seed": derive_seed(seed, -1, "baseline/botorch"),
-            "failure_policy": args.failure_policy,
+            "failure_policy": args.gp_failure_policy,
         }
     if name == "cmaes":
         return {"seed": derive_seed(seed, -1, "baseline/cmaes"), "sigma0": args.sigma0}
@@ -177,6 +177,8 @@ def table(summary: dict, per_seed: list[dict], methods: list[str]) -> str:
         "speed-up",
         "per-seed speed-up (median, reached)",
         "reduction vs nominal",
+        "random-search queries to the same level",
+        "failed queries",
         "wall s/seed (median)",
     ]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
@@ -192,6 +194,15 @@ def table(summary: dict, per_seed: list[dict], methods: list[str]) -> str:
         cells.append(f"{_fmt(ps.get('median'), '.1f')}× ({ps.get('reached')}/{len(per_seed)})")
         red = e["reduction_vs_nominal"]
         cells.append(f"{_fmt(red['mean'], '.1f')} ± {_fmt(red['std'], '.1f')} %")
+        rs = e.get("random_search_equivalent")
+        if rs is None:
+            cells.append("—")
+        elif rs["queries"] is None:
+            cells.append(f"> {rs['n']} (0/{rs['n']} samples)")
+        else:
+            cells.append(f"{rs['queries']:.0f} ({rs['hits']}/{rs['n']} samples)")
+        failed = sum(s["n_failed"][m] for s in per_seed)
+        cells.append(f"{failed}/{sum(s['n_queries'][m] for s in per_seed)}")
         walls = sorted(s["wall_s"].get(m, math.nan) for s in per_seed)
         cells.append(_fmt(float(np.median(walls)), ".1f"))
         lines.append("| " + " | ".join(cells) + " |")
@@ -217,7 +228,18 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
         "--methods", default=",".join(METHODS), help="comma list of " + ",".join(METHODS)
     )
     p.add_argument("--workers", type=int, default=2, help="processes evaluating the simulations")
-    p.add_argument("--failure-policy", default="exclude", choices=("exclude", "penalty"))
+    p.add_argument(
+        "--failure-policy",
+        default="exclude",
+        choices=("exclude", "penalty"),
+        help="the loop's failure policy (LoopConfig.failure_policy; product default exclude)",
+    )
+    p.add_argument(
+        "--gp-failure-policy",
+        default="penalty",
+        choices=("exclude", "penalty"),
+        help="BoTorch GP: failed points get the worst observed loss (penalty) or are excluded",
+    )
     p.add_argument("--sigma0", type=float, default=0.05, help="CMA-ES step size (unit cube)")
     p.add_argument("--trials", type=int, default=None, help="override Optuna trials of ours")
     p.add_argument("--starts", type=int, default=None, help="override search starts of ours")
@@ -230,8 +252,11 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--figures", default=str(ROOT / "docs" / "figures"), help="figure directory")
     p.add_argument("--no-figures", action="store_true", help="do not write docs/figures")
     args = p.parse_args(argv)
-    args.methods = [m.strip() for m in args.methods.split(",") if m.strip()]
-    unknown = sorted(set(args.methods) - set(METHODS))
+    names = {m.strip() for m in args.methods.split(",") if m.strip()}
+    # "ours" runs first: a Loop built on a run that already holds baseline records would count
+    # them in its best record (see docs/benchmarks.md, "Known limitations")
+    args.methods = [m for m in METHODS if m in names]
+    unknown = sorted(names - set(METHODS))
     if unknown or not args.methods:
         p.error(f"--methods: unknown {unknown}; known {METHODS}")
     if args.seeds < 1 or args.initial < 2 or args.iterations < 1:
@@ -263,7 +288,11 @@ def main(argv: list[str] | None = None) -> dict:
     wall_all = time.perf_counter() - t_all
     curves = {m: np.stack([s["curves"][m] for s in per_seed]) for m in args.methods}
     summary = summarize(
-        curves, [s["nominal_loss"] for s in per_seed], reference="sobol", n=args.n_speedup
+        curves,
+        [s["nominal_loss"] for s in per_seed],
+        reference="sobol",
+        n=args.n_speedup,
+        random_losses=[v for s in per_seed for v in s["sobol_losses"]],
     )
     results = {
         "command": "python benchmarks/bench_sample_efficiency.py "
@@ -274,6 +303,7 @@ def main(argv: list[str] | None = None) -> dict:
         "iterations": args.iterations,
         "methods": args.methods,
         "failure_policy": args.failure_policy,
+        "gp_failure_policy": args.gp_failure_policy,
         "sigma0": args.sigma0,
         "loop_config": {k: v for k, v in to_dict(loop_config(args, 0)).items() if k != "seed"},
         "wall_s_total": wall_all,
@@ -281,6 +311,7 @@ def main(argv: list[str] | None = None) -> dict:
         "per_seed": per_seed,
         "store": str(store_path),
         "date_utc": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
+        "git": _git_state(),
     }
     text = json.dumps(results, default=_json_default, indent=1, allow_nan=True)
     (args.out / "sample_efficiency.json").write_text(text)
@@ -298,6 +329,24 @@ def main(argv: list[str] | None = None) -> dict:
         written = figs.write_all(json.loads(text), Path(args.figures))
         print("wrote " + ", ".join(str(p) for p in written))
     return results
+
+
+def _git_state() -> dict[str, Any]:
+    """Commit of the checkout and whether the simulation code differs from it."""
+    import subprocess
+
+    def git(*a: str) -> str:
+        try:
+            return subprocess.run(
+                ["git", *a], cwd=ROOT, capture_output=True, text=True, timeout=10
+            ).stdout.strip()
+        except (OSError, subprocess.SubprocessError):
+            return ""
+
+    return {
+        "commit": git("rev-parse", "HEAD"),
+        "dirty": git("status", "--short", "--", "alip", "twin", "aircraft", "sbo").splitlines(),
+    }
 
 
 def _json_default(o: Any) -> Any:

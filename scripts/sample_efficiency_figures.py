@@ -70,8 +70,10 @@ def write_png(results: dict[str, Any], path: Path) -> Path:
         mean = c.mean(axis=0)
         std = c.std(axis=0, ddof=1) if len(c) > 1 else np.zeros(c.shape[1])
         color = COLORS.get(m)
-        ax.plot(k, mean, label=LABELS.get(m, m), color=color, lw=1.8)
-        ax.fill_between(k, mean - 0.5 * std, mean + 0.5 * std, color=color, alpha=0.18, lw=0)
+        ax.plot(k, mean, label=LABELS.get(m, m), color=color, lw=1.8, drawstyle="steps-post")
+        ax.fill_between(
+            k, mean - 0.5 * std, mean + 0.5 * std, color=color, alpha=0.18, lw=0, step="post"
+        )
     summ = results["summary"]
     ref = summ["methods"].get(summ["reference"], {}).get("speedup_mean_curve")
     if ref and ref["level"] is not None and math.isfinite(ref["level"]):

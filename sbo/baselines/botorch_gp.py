@@ -2,9 +2,13 @@
 
 Every iteration (Balandat et al., BoTorch; the standard "SingleTaskGP + LogEI" recipe):
 
-1. training data: the inputs in the unit cube ``U`` (N, d) and ``-loss`` (N, 1) (BoTorch
+1. training data: the inputs in the unit cube ``U`` (N, d) and ``-log(loss)`` (N, 1) (BoTorch
    maximises), standardised by the model's ``Standardize`` outcome transform; the loss is the
-   loop's scalar :class:`sbo.Objective` of the simulated outputs;
+   loop's scalar :class:`sbo.Objective` of the simulated outputs. The log (``outcome="log"``,
+   default) is the usual treatment of a positive objective spanning orders of magnitude (the
+   landing loss spans 0.2 to 8 over the initial design): with the raw loss (``outcome="raw"``)
+   the GP spends its variance on the bad tail and EI explores regions of loss ~1 for 30 queries
+   without ever improving on the initial best (measured, 5 seeds);
 2. a fresh ``SingleTaskGP`` (BoTorch's default Matern-5/2 ARD kernel with its dimension-scaled
    length-scale prior) fitted with ``fit_gpytorch_mll``; from the second proposal on, the fit
    starts from the previous proposal's fitted hyper-parameters (warm start: the same optimum
@@ -12,9 +16,12 @@ Every iteration (Balandat et al., BoTorch; the standard "SingleTaskGP + LogEI" r
 3. ``LogExpectedImprovement`` with ``best_f`` the best observed value, maximised over [0, 1]^d by
    ``optimize_acqf`` (``raw_samples`` Sobol candidates, ``num_restarts`` L-BFGS-B restarts).
 
-Failed evaluations (loss ``inf``) follow the loop's ``failure_policy``: ``"exclude"`` leaves them
-out of the GP's data; ``"penalty"`` gives them the worst finite loss observed so far (the scalar
-analogue of the loop's worst-output penalty).
+Failed evaluations (loss ``inf``): ``"penalty"`` (default) gives them the worst finite loss
+observed so far (the scalar analogue of the loop's worst-output penalty, and what BO practice
+does with failed runs); ``"exclude"`` leaves them out of the GP's data, as the loop's default
+policy does. Excluding is degenerate for a GP: a failed point leaves the model unchanged, so the
+deterministic proposal repeats exactly (measured on the landing problem: the same infeasible
+i-loads 29 times in 30 queries), whereas the loop at least never re-proposes an evaluated point.
 
 Determinism: float64 on the CPU, ``torch`` seeded per iteration from ``(seed, iteration)`` inside
 ``torch.random.fork_rng`` (the global torch RNG is left untouched) and the torch thread count
@@ -42,7 +49,9 @@ class BoTorchGP(Baseline):
     seed : int
         Root seed; iteration ``i`` uses a seed derived from ``(seed, i)``.
     failure_policy : str
-        ``"exclude"`` or ``"penalty"`` (as ``LoopConfig.failure_policy``).
+        ``"penalty"`` or ``"exclude"`` (see module docstring).
+    outcome : str
+        ``"log"``: model ``log(loss)``; ``"raw"``: the loss itself.
     num_restarts : int
         L-BFGS-B restarts of the acquisition optimisation.
     raw_samples : int
@@ -58,7 +67,8 @@ class BoTorchGP(Baseline):
         d: int,
         seed: int,
         *,
-        failure_policy: str = "exclude",
+        failure_policy: str = "penalty",
+        outcome: str = "log",
         num_restarts: int = 10,
         raw_samples: int = 512,
         threads: int = 1,
@@ -68,9 +78,12 @@ class BoTorchGP(Baseline):
             raise ValueError(
                 f"BoTorchGP.failure_policy must be exclude|penalty, got {failure_policy!r}"
             )
+        if outcome not in ("log", "raw"):
+            raise ValueError(f"BoTorchGP.outcome must be log|raw, got {outcome!r}")
         if num_restarts < 1 or raw_samples < 1 or threads < 1:
             raise ValueError("BoTorchGP.num_restarts, raw_samples and threads must be >= 1")
         self.failure_policy = failure_policy
+        self.outcome = outcome
         self.num_restarts = int(num_restarts)
         self.raw_samples = int(raw_samples)
         self.threads = int(threads)
@@ -105,7 +118,8 @@ class BoTorchGP(Baseline):
             warnings.simplefilter("ignore")  # input-scaling / optimisation-restart chatter
             torch.manual_seed(seed)
             X = torch.as_tensor(U, dtype=torch.float64)
-            Y = -torch.as_tensor(loss, dtype=torch.float64).unsqueeze(-1)
+            y = np.log(np.maximum(loss, 1e-12)) if self.outcome == "log" else loss
+            Y = -torch.as_tensor(y, dtype=torch.float64).unsqueeze(-1)
             model = SingleTaskGP(X, Y, outcome_transform=Standardize(m=1))
             if self._hyper_state is not None:
                 model.load_state_dict(self._hyper_state, strict=False)
@@ -131,5 +145,6 @@ class BoTorchGP(Baseline):
     def __repr__(self) -> str:
         return (
             f"BoTorchGP(d={self.d}, seed={self.seed}, failure_policy={self.failure_policy!r}, "
+            f"outcome={self.outcome!r}, "
             f"num_restarts={self.num_restarts}, raw_samples={self.raw_samples})"
         )

@@ -14,7 +14,13 @@ Summary numbers:
   (Sobol search) reaches after ``n`` queries; the ratio is the queries the reference needs to
   reach it over the queries the method needs. Computed on the seed-mean curves (the paper's
   figure) and per seed (its median is reported with how many seeds reached the level);
-* ``reduction_vs_nominal``: ``1 - best / nominal loss``, in percent (the paper's "74 % lower").
+* ``reduction_vs_nominal``: ``1 - best / nominal loss``, in percent (the paper's "74 % lower");
+* ``random_search_queries(level, losses)``: a low-variance estimate of what quasi-random search
+  needs to reach a level: ``1 / p`` with ``p`` the share of Sobol-sampled evaluations (every
+  initial design and every Sobol-search query of the study; failures count as misses) whose loss
+  is ``<= level`` -- the mean of the geometric number of draws for independent uniform sampling.
+  With 30 queries after a 400-point design, Sobol search improves on the initial best in only a
+  few seeds (expected share ~ 30 / 430), so its own curve is a noisy reference.
 """
 
 from __future__ import annotations
@@ -36,6 +42,7 @@ __all__ = [
     "best_so_far",
     "curves_from_records",
     "queries_to_reach",
+    "random_search_queries",
     "reduction_vs_nominal",
     "speedup",
     "summarize",
@@ -73,7 +80,8 @@ def curves_from_records(
     -------
     dict
         ``nominal_loss`` (float), ``initial_best`` (float), ``n_initial_data`` (int, nominal +
-        design), and ``curves``/``n_queries``/``n_failed``: per method, the curve (budget + 1,),
+        design), ``sobol_losses`` (losses of the initial design and the Sobol-search queries,
+        inf for failures) and ``curves``/``n_queries``/``n_failed``: per method, the curve (budget + 1,),
         the number of queries it made and how many failed.
     """
     records = sorted(records, key=lambda r: r.key)
@@ -88,6 +96,11 @@ def curves_from_records(
         "curves": {},
         "n_queries": {},
         "n_failed": {},
+        "sobol_losses": [
+            record_loss(r, objective)
+            for r in records
+            if r.key.startswith(("initial/", "baseline/sobol/"))
+        ],
     }
     for m in methods:
         prefix = METHOD_PREFIXES.get(m, f"baseline/{m}/")
@@ -140,6 +153,22 @@ def reduction_vs_nominal(nominal_loss: float, best_loss: float) -> float:
     return 100.0 * (1.0 - best_loss / nominal_loss)
 
 
+def random_search_queries(level: float, losses: Sequence[float]) -> dict[str, Any]:
+    """Expected quasi-random queries to reach ``level``: ``1 / p`` (see module docstring).
+
+    Returns ``level``, ``hits`` and ``n`` (sampled losses <= level, and all of them) and
+    ``queries`` (``n / hits``; None when no sample reached the level: then more than ``n``).
+    """
+    L = np.asarray(losses, dtype=float)
+    hits = int(np.sum(L <= level))
+    return {
+        "level": float(level),
+        "hits": hits,
+        "n": len(L),
+        "queries": len(L) / hits if hits else None,
+    }
+
+
 def _stat(values: Sequence[float]) -> dict[str, float]:
     v = [float(x) for x in values]
     return {
@@ -155,21 +184,24 @@ def summarize(
     ks: Sequence[int] = (5, 10, 20, 30, 50),
     reference: str = "sobol",
     n: int = 30,
+    random_losses: Sequence[float] | None = None,
 ) -> dict[str, Any]:
     """Per-method summary of (S, budget + 1) curves over S seeds.
 
     Returns
     -------
     dict
-        ``ks`` (the k used, those <= budget), ``n`` (the speed-up horizon actually used) and per
+        ``ks`` (the k used: those < budget, then the budget), ``n`` (the speed-up horizon actually used) and per
         method: ``best_at`` {k: {mean, std, median}}, ``final`` {mean, std, median},
         ``reduction_vs_nominal`` {mean, std, median} (percent, per seed then averaged),
         ``speedup_mean_curve`` (see :func:`speedup` on the seed-mean curves) and
         ``speedup_per_seed`` {``ratios`` per seed (None: undefined), ``median`` of the defined
-        ones, ``reached`` seeds whose curve reached their own level}.
+        ones, ``reached`` seeds whose curve reached their own level} and, when
+        ``random_losses`` (every Sobol-sampled loss of the study) is given,
+        ``random_search_equivalent``: :func:`random_search_queries` at the seed-mean final best.
     """
     budget = next(iter(curves.values())).shape[1] - 1
-    ks = [k for k in ks if k <= budget] or [budget]
+    ks = [k for k in ks if k < budget] + [budget]
     n = min(n, budget)
     nominal_losses = [float(v) for v in nominal_losses]
     ref = np.asarray(curves[reference], dtype=float) if reference in curves else None
@@ -202,5 +234,9 @@ def summarize(
                 "median": statistics.median(defined) if defined else None,
                 "reached": sum(1 for p in per if p["q_method"] is not None),
             }
+        if random_losses is not None:
+            entry["random_search_equivalent"] = random_search_queries(
+                float(c[:, -1].mean()), random_losses
+            )
         out["methods"][m] = entry
     return out

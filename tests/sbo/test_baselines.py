@@ -211,7 +211,7 @@ def test_band_and_summary_on_a_hand_made_example():
     np.testing.assert_allclose(mean, [1.0, 0.6, 0.45])
     np.testing.assert_allclose(std, [0.0, math.sqrt(0.02), math.sqrt(0.005)])
     s = summarize(curves, nominal_losses=[2.0, 1.0], ks=(1, 2, 5), n=2)
-    assert s["ks"] == [1, 2] and s["n"] == 2 and s["budget"] == 2
+    assert s["ks"] == [1, 2] and s["n"] == 2 and s["budget"] == 2  # k=5 > budget: dropped
     ours = s["methods"]["ours"]
     assert ours["best_at"][1]["mean"] == pytest.approx(0.6)
     assert ours["final"]["median"] == pytest.approx(0.45)
@@ -252,3 +252,14 @@ def test_curves_from_records_separates_the_methods():
     np.testing.assert_allclose(res["curves"]["sobol"], [0.5, 0.45, 0.45, 0.1])
     assert res["n_queries"] == {"ours": 2, "sobol": 3}
     assert res["n_failed"] == {"ours": 0, "sobol": 1}
+
+
+def test_random_search_queries_is_one_over_the_hit_share():
+    from sbo.baselines.curves import random_search_queries
+
+    losses = [0.5, 0.2, math.inf, 0.1, 0.9, 0.3, 0.05, 1.0]
+    r = random_search_queries(0.2, losses)
+    assert (r["hits"], r["n"], r["queries"]) == (3, 8, pytest.approx(8 / 3))
+    assert random_search_queries(0.01, losses)["queries"] is None
+    s = summarize({"sobol": np.array([[1.0, 0.2]])}, [2.0], ks=(1,), n=1, random_losses=losses)
+    assert s["methods"]["sobol"]["random_search_equivalent"]["queries"] == pytest.approx(8 / 3)
