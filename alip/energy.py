@@ -40,7 +40,10 @@ from alip.iloads import ILoads
 from alip.polar import HB_GRID, MACH_GRID, SPEEDBRAKE_MAX_DEG, TrimmedPolar
 from alip.vehicle import VehicleData
 
-__all__ = ["EnergySolution", "solve_energy", "STEPS"]
+__all__ = ["EnergySolution", "solve_energy", "STEPS", "NZ_LIMIT_G"]
+
+#: Largest normal load factor a reference may demand: the orbiter's 2.5 g structural design limit.
+NZ_LIMIT_G = 2.5
 
 #: RK4 steps per segment: pre-flare line, circle, exponential (in x) and final flare (in h).
 STEPS = (4, 30, 30, 30)
@@ -262,7 +265,8 @@ def solve_energy(
     InfeasibleILoads
         ``speedbrake_authority`` (no setting in [0, 87.2] deg holds qbar on the steep glide or
         reaches v_land), ``lift_coefficient`` (the path needs more lift than the vehicle has at
-        the angle-of-attack limit) or ``energy_solution`` (Newton did not converge).
+        the angle-of-attack limit), ``load_factor`` (the path needs more than
+        :data:`NZ_LIMIT_G`) or ``energy_solution`` (Newton did not converge).
     """
     key = id(polar)
     steep = _steep_solver(key, polar)
@@ -362,6 +366,14 @@ def solve_energy(
             "lift_coefficient",
             f"the path needs C_L={nodes['cl'][i]:.3f} at x={nodes['x_ft'][i]:.0f} ft, h={nodes['h_ft'][i]:.0f} ft, "
             f"above the vehicle's C_L,max={nodes['cl_max'][i]:.3f} at the angle-of-attack limit",
+        )
+    if np.max(nodes["nz_g"]) > NZ_LIMIT_G:
+        i = int(np.argmax(nodes["nz_g"]))
+        raise InfeasibleILoads(
+            "load_factor",
+            f"the path needs nz={nodes['nz_g'][i]:.2f} g at x={nodes['x_ft'][i]:.0f} ft, h={nodes['h_ft'][i]:.0f} ft "
+            f"(circle-exponential junction with r_flare_ft={il.r_flare_ft:g}, sigma_ft={il.sigma_ft:g}), "
+            f"above the vehicle's {NZ_LIMIT_G} g limit",
         )
     return EnergySolution(
         final_deg=sb2,

@@ -122,6 +122,7 @@ def test_64_sobol_sets_solve_or_raise_infeasible_and_most_solve():
                 "flare_altitudes_out_of_order",
                 "speedbrake_authority",
                 "lift_coefficient",
+                "load_factor",
                 "energy_solution",
             }
             assert str(exc)
@@ -166,3 +167,23 @@ def test_in_bounds_iloads_solve_or_raise_infeasible_only(u):
         return
     assert np.isfinite(ref.touchdown.x_ft)
     assert ref.touchdown.v_keas == pytest.approx(il.v_land_keas, abs=1e-2)
+
+
+def test_references_stay_within_the_load_factor_limit():
+    from alip.energy import NZ_LIMIT_G
+
+    for il in alip.ILoads.sobol(48, seed=3):
+        try:
+            ref = alip.solve(il)
+        except alip.InfeasibleILoads as exc:
+            if exc.condition == "load_factor":
+                assert f"{NZ_LIMIT_G} g limit" in str(exc)
+            continue
+        assert ref.nz_max_g <= NZ_LIMIT_G
+
+
+def test_large_radius_small_sigma_exceeds_the_load_factor_limit():
+    il = alip.ILoads.nominal().replace(r_flare_ft=34000.0, sigma_ft=600.0, v_land_keas=185.0)
+    with pytest.raises(alip.InfeasibleILoads) as err:
+        alip.solve(il)
+    assert err.value.condition == "load_factor"
