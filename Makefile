@@ -13,8 +13,12 @@ $(STAMP): pyproject.toml
 	$(BIN)/python -m pip install --quiet -e '.[dev,baselines]'
 	touch $(STAMP)
 
+# The paper's budget: 400 Sobol points + up to 30 surrogate iterations, 2 worker processes.
+# A second `make demo` resumes (or just re-reports) the run in runs/demo/store.sqlite.
+DEMO_OUT := runs/demo
 demo: $(STAMP)
-	$(BIN)/python -m sbo.optimize --out runs/demo
+	$(BIN)/python -m sbo.optimize --workers 2 --out $(DEMO_OUT) $$(test -f $(DEMO_OUT)/store.sqlite && echo --resume)
+	@echo "report: $(DEMO_OUT)/report.md"
 
 test: $(STAMP)
 	$(BIN)/python -m pytest
