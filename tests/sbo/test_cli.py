@@ -185,3 +185,30 @@ def test_kill_9_then_resume_equals_uninterrupted(tmp_path):
     a = strip_times(json.loads((ref / "results.json").read_text()))
     b = strip_times(json.loads((out / "results.json").read_text()))
     assert a == b
+
+
+def test_user_callable_problem_from_config(tmp_path, monkeypatch):
+    (tmp_path / "usersim.py").write_text(
+        "def sim(x):\n    return {'y': (x['a'] - 0.2) ** 2 + (x['b'] + 0.1) ** 2}\n"
+    )
+    monkeypatch.syspath_prepend(str(tmp_path))
+    cfg = write(
+        tmp_path,
+        '[run]\nproblem = "usersim:sim"\n[problem]\ninputs = {a = [-1.0, 1.0], b = [-1.0, 1.0]}\n'
+        'outputs = ["y"]\n[objective]\ntargets = {y = 0.0}\n',
+    )
+    out = tmp_path / "o"
+    argv = ["--config", cfg, "--initial", "24", "--iterations", "4", "--trials", "0"]
+    assert main([*argv, "--starts", "16", "--steps", "100", "--quiet", "--out", str(out)]) == 0
+    res = json.loads((out / "results.json").read_text())
+    assert res["best"]["loss"] < res["nominal"]["loss"]
+    assert set(res["best"]["inputs"]) == {"a", "b"}
+
+
+def test_user_problem_needs_targets(tmp_path, monkeypatch, capsys):
+    (tmp_path / "usersim2.py").write_text("def sim(x):\n    return {'y': x['a']}\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    cfg = write(tmp_path, '[problem]\ninputs = {a = [0.0, 1.0]}\noutputs = ["y"]\n')
+    argv = ["--problem", "usersim2:sim", "--config", cfg, "--out", str(tmp_path / "o")]
+    assert main(argv) == 2
+    assert "targets missing" in capsys.readouterr().err
