@@ -99,6 +99,9 @@ def plot_best_loss(result: Result, out_dir: Path) -> tuple[Path, Path]:
     )
     if result.nominal is not None and math.isfinite(result.nominal.loss):
         ax.axhline(result.nominal.loss, ls="--", color="0.5", label="nominal")
+    finite = [v for r in rows for v in r[1:] if math.isfinite(v)]
+    if finite and min(finite) > 0:
+        ax.set_yscale("log")  # one bad query must not flatten the best-so-far curve
     ax.set_xlabel("iteration (0 = after initial design)")
     ax.set_ylabel("objective loss")
     ax.set_title(f"best loss over iterations ({result.stop_reason})")
