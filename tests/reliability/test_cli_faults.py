@@ -276,17 +276,17 @@ def test_full_disk_is_refused_before_any_simulation(tmp_path):
 
 def test_disk_full_mid_run_is_clear_and_resumable(tmp_path):
     out, log = tmp_path / "out", tmp_path / "calls.log"
-    args = ["--problem", "faults:SlowQuadratic", "--initial", "64", "--iterations", "1"]
+    args = ["--problem", "faults:SlowQuadratic", "--initial", "32", "--iterations", "1"]
     res = run(
         optimize(out, *args),
         env=env(SBO_CALL_LOG=str(log), SBO_TEST_DELAY="0"),
-        preexec_fn=_fsize_limit(400_000),
+        preexec_fn=_fsize_limit(250_000),
     )
     text = res.stderr + res.stdout
     assert res.returncode != 0 and "Traceback" not in text, text[-3000:]
     assert "disk full" in text.lower(), text[-3000:]
     kept = records(out / "store.sqlite")
-    assert 0 < len(kept) < 65
+    assert 0 < len(kept) < 33
     assert integrity(out / "store.sqlite") == "ok"
     res = run(optimize(out, *args, "--resume"), env=env(SBO_TEST_DELAY="0"))
     assert res.returncode == 0, res.stderr[-3000:]

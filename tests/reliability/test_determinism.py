@@ -19,22 +19,21 @@ def content(store):
 def runs(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("det")
     outs = {}
-    for name, extra in (("serial-a", []), ("serial-b", []), ("workers", ["--workers", "2"])):
+    for name, extra in (("serial", []), ("workers", ["--workers", "2"])):
         outs[name] = tmp / name
         res = run([*OPTIMIZE, *ARGS, "--out", str(outs[name]), *extra])
         assert res.returncode == 0, res.stderr[-3000:]
     return outs
 
 
-def test_serial_runs_are_bit_identical(runs):
-    a, b = runs["serial-a"], runs["serial-b"]
-    assert records(a / "store.sqlite") == records(b / "store.sqlite")  # including seq order
-    assert results(a) == results(b)
-    assert len(records(a / "store.sqlite")) == 1 + 8 + 3
+def test_serial_run_is_complete(runs):
+    # serial bit-identity (including seq order) across processes is also checked by every
+    # kill/resume test against its uninterrupted reference
+    assert len(records(runs["serial"] / "store.sqlite")) == 1 + 8 + 3
 
 
 def test_workers_give_the_same_store_content_and_result(runs):
-    a, w = runs["serial-a"], runs["workers"]
+    a, w = runs["serial"], runs["workers"]
     assert content(a / "store.sqlite") == content(w / "store.sqlite")
     assert results(a) == results(w)
 

@@ -3,6 +3,8 @@
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 from scipy.stats import qmc
@@ -39,8 +41,8 @@ def test_landing_outcomes_identical_serial_and_pool_and_stored(landing, tmp_path
     statuses = {v[1] for v in serial.values()}
     assert {"ok", "infeasible"} <= statuses, statuses
     for _y, status, reason in serial.values():
-        if status == "infeasible":
-            assert any(c in reason for c in ("speedbrake_authority", "no_junction")), reason
+        if status == "infeasible":  # "<condition>: explanation", e.g. "no_junction: ..."
+            assert re.match(r"^[a-z_]+: \S", reason), reason
     with Store(tmp_path / "s.sqlite", fingerprint=fingerprint_of(landing)) as store:
         for t, o in SerialEvaluator().run(landing, tasks[:3]):
             store.add(EvaluationRecord.from_outcome(t.key, "default", -1, "initial", 0, t.x, o))

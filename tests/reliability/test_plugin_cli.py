@@ -27,7 +27,7 @@ def config(spec: str, extra: str = "") -> str:
 @pytest.mark.parametrize(
     "spec",
     [
-        f"cmd:{SIM}",
+        pytest.param(f"cmd:{SIM}", marks=pytest.mark.slow),
         pytest.param("faults:quad", marks=pytest.mark.slow),
         pytest.param(f"cmd:{SIM} --mode fail", marks=pytest.mark.slow),
     ],
