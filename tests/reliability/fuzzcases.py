@@ -211,7 +211,7 @@ def twin_case(draw) -> Case:
         values, name = _TWIN_FLAGS[flag]
         argv, needles = [flag, draw(st.sampled_from(values))], (name,)
         if flag in ("--log", "--plot"):
-            base = [b for b in base if "{dir}" not in b]
+            base = [b for b in base if b not in ("--log", "--plot") and "{dir}" not in b]
     else:  # an unknown flag, or a flag missing its value at the end
         bad = draw(st.sampled_from(["--bogus", "--no-wind", "-x", "--seed"]))
         needles = ("unrecognized", "expected one argument", bad)
