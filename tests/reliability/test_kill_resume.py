@@ -8,6 +8,7 @@ called at most once more per kill than in the uninterrupted run (the evaluation 
 
 from __future__ import annotations
 
+import signal
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -152,3 +153,28 @@ def test_repeated_kills_of_the_resumed_run_slow(reference, tmp_path):
         kill_at(out, log, p, "--resume")
     resume(out, log)
     check_same_as_reference(reference, out, log, kills=len(points))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_interrupt_then_resume_equals_uninterrupted_slow(reference, tmp_path, sig):
+    """Ctrl-C (exit 130, "--resume" hint) and SIGTERM (batch schedulers) lose nothing either."""
+    out, log = tmp_path / "out", tmp_path / "calls.log"
+    proc = popen(optimize(out, "--workers", "2"), env=env(SBO_CALL_LOG=str(log)))
+    try:
+        deadline = time.monotonic() + 240
+        while not while_running(N_FIRST + 2)(log, out):
+            assert proc.poll() is None and time.monotonic() < deadline, proc.stderr.read()
+            time.sleep(0.005)
+        proc.send_signal(sig)
+        _, stderr = proc.communicate(timeout=60)
+    finally:
+        proc.kill()
+        proc.wait()
+    if sig == signal.SIGINT:
+        assert proc.returncode == 130 and "--resume" in stderr, stderr[-2000:]
+        assert "Traceback" not in stderr, stderr[-3000:]
+    else:
+        assert proc.returncode != 0
+    resume(out, log)
+    check_same_as_reference(reference, out, log, kills=2, ordered=False)
