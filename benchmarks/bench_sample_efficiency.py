@@ -176,6 +176,8 @@ def table(summary: dict, per_seed: list[dict], methods: list[str]) -> str:
         f"q→Sobol@{n} (mean curve)",
         "speed-up",
         "per-seed speed-up (median, reached)",
+        "final / initial best",
+        "seeds best",
         "reduction vs nominal",
         "random-search queries to the same level",
         "failed queries",
@@ -192,6 +194,9 @@ def table(summary: dict, per_seed: list[dict], methods: list[str]) -> str:
         cells.append(_fmt(sp.get("ratio"), ".1f") + "×" if sp.get("ratio") else "—")
         ps = e.get("speedup_per_seed", {})
         cells.append(f"{_fmt(ps.get('median'), '.1f')}× ({ps.get('reached')}/{len(per_seed)})")
+        rel = e["relative_final"]
+        cells.append(f"{_fmt(rel['mean'], '.3f')} ± {_fmt(rel['std'], '.3f')}")
+        cells.append(f"{e['wins']}/{len(per_seed)}")
         red = e["reduction_vs_nominal"]
         cells.append(f"{_fmt(red['mean'], '.1f')} ± {_fmt(red['std'], '.1f')} %")
         rs = e.get("random_search_equivalent")
@@ -251,6 +256,14 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--resume", action="store_true", help="reuse the store in --out")
     p.add_argument("--figures", default=str(ROOT / "docs" / "figures"), help="figure directory")
     p.add_argument("--no-figures", action="store_true", help="do not write docs/figures")
+    p.add_argument(
+        "--figure-name", default="sample_efficiency", help="stem of the figure/CSV/JSON files"
+    )
+    p.add_argument(
+        "--from-json",
+        default=None,
+        help="re-summarise a finished study's sample_efficiency.json (no simulation)",
+    )
     args = p.parse_args(argv)
     names = {m.strip() for m in args.methods.split(",") if m.strip()}
     # "ours" runs first: a Loop built on a run that already holds baseline records would count
@@ -265,10 +278,10 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     return args
 
 
-def main(argv: list[str] | None = None) -> dict:
+def run_study(args: argparse.Namespace, argv: list[str] | None) -> dict[str, Any]:
+    """Run every seed (initial design, ours, baselines) and return the results mapping."""
     from sbo.evaluator import make_evaluator
 
-    args = parse_args(argv)
     problem = build_problem(args.problem)
     objective = problem.default_objective()
     store_path = args.out / "store.sqlite"
@@ -285,15 +298,6 @@ def main(argv: list[str] | None = None) -> dict:
     with make_evaluator(workers=args.workers) as evaluator:
         for seed in range(args.seeds):
             per_seed.append(run_seed(args, problem, objective, store_path, seed, evaluator, log))
-    wall_all = time.perf_counter() - t_all
-    curves = {m: np.stack([s["curves"][m] for s in per_seed]) for m in args.methods}
-    summary = summarize(
-        curves,
-        [s["nominal_loss"] for s in per_seed],
-        reference="sobol",
-        n=args.n_speedup,
-        random_losses=[v for s in per_seed for v in s["sobol_losses"]],
-    )
     results = {
         "command": "python benchmarks/bench_sample_efficiency.py "
         + " ".join(sys.argv[1:] if argv is None else argv),
@@ -305,29 +309,66 @@ def main(argv: list[str] | None = None) -> dict:
         "failure_policy": args.failure_policy,
         "gp_failure_policy": args.gp_failure_policy,
         "sigma0": args.sigma0,
+        "n_speedup": args.n_speedup,
         "loop_config": {k: v for k, v in to_dict(loop_config(args, 0)).items() if k != "seed"},
-        "wall_s_total": wall_all,
-        "summary": summary,
+        "wall_s_total": time.perf_counter() - t_all,
         "per_seed": per_seed,
         "store": str(store_path),
         "date_utc": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
         "git": _git_state(),
     }
-    text = json.dumps(results, default=_json_default, indent=1, allow_nan=True)
-    (args.out / "sample_efficiency.json").write_text(text)
+    return json.loads(json.dumps(results, default=_json_default, allow_nan=True))
+
+
+def report(results: dict[str, Any]) -> dict[str, Any]:
+    """(Re)compute the summary from the per-seed curves, print the tables; results + summary."""
+    per_seed, methods = results["per_seed"], results["methods"]
+    curves = {m: np.asarray([s["curves"][m] for s in per_seed], dtype=float) for m in methods}
+    results["summary"] = summarize(
+        curves,
+        [s["nominal_loss"] for s in per_seed],
+        reference="sobol",
+        n=results.get("n_speedup", 30),
+        random_losses=[v for s in per_seed for v in s["sobol_losses"]],
+    )
     print(
-        f"Sample efficiency on {args.problem!r}: {args.seeds} seeds × ({args.initial} initial "
-        f"+ {args.iterations} queries per method); total wall {wall_all:.0f} s"
+        f"Sample efficiency on {results['problem']!r}: {len(per_seed)} seeds × "
+        f"({results['n_initial']} initial + {results['iterations']} queries per method); "
+        f"total wall {results['wall_s_total']:.0f} s; git {results['git']['commit'][:10]}"
+        + (" (dirty)" if results["git"]["dirty"] else "")
     )
     print(
         f"initial best loss {np.mean([s['initial_best'] for s in per_seed]):.4f}, nominal "
-        f"{np.mean([s['nominal_loss'] for s in per_seed]):.4f} (mean over seeds)"
+        f"{np.mean([s['nominal_loss'] for s in per_seed]):.4f} (mean over seeds)\n"
     )
-    print(table(summary, per_seed, args.methods))
+    print(table(results["summary"], per_seed, methods))
+    print("\nfinal best loss per seed (bold: lowest, if below the initial best):\n")
+    print("| seed | initial best | " + " | ".join(methods) + " |")
+    print("|" + "---|" * (len(methods) + 2))
+    for seed, sd in zip(results["seeds"], per_seed, strict=True):
+        finals = [sd["curves"][m][-1] for m in methods]
+        lo = min(finals)
+        cells = [
+            f"**{v:.4f}**" if v == lo and v < sd["initial_best"] else f"{v:.4f}" for v in finals
+        ]
+        print(f"| {seed} | {sd['initial_best']:.4f} | " + " | ".join(cells) + " |")
+    return results
+
+
+def main(argv: list[str] | None = None) -> dict:
+    args = parse_args(argv)
+    if args.from_json:
+        results = json.loads(Path(args.from_json).read_text())
+    else:
+        results = run_study(args, argv)
+    results = report(results)
+    text = json.dumps(results, indent=1, allow_nan=True)
+    if not args.from_json:
+        (args.out / "sample_efficiency.json").write_text(text)
     if not args.no_figures:
         figs = load_figures_module()
-        written = figs.write_all(json.loads(text), Path(args.figures))
-        print("wrote " + ", ".join(str(p) for p in written))
+        written = figs.write_all(json.loads(text), Path(args.figures), args.figure_name)
+        print("\nwrote " + ", ".join(str(p) for p in written))
     return results
 
 

@@ -64,7 +64,21 @@ def write_png(results: dict[str, Any], path: Path) -> Path:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(7.0, 4.2), dpi=130)
+    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11.5, 4.2), dpi=130)
+    for m, c in curves_of(results).items():
+        rel = c / c[:, :1]
+        k = np.arange(c.shape[1])
+        mean = rel.mean(axis=0)
+        std = rel.std(axis=0, ddof=1) if len(rel) > 1 else np.zeros(rel.shape[1])
+        color = COLORS.get(m)
+        ax2.plot(k, mean, label=LABELS.get(m, m), color=color, lw=1.8, drawstyle="steps-post")
+        ax2.fill_between(
+            k, mean - 0.5 * std, mean + 0.5 * std, color=color, alpha=0.18, lw=0, step="post"
+        )
+    ax2.set_xlabel("simulation queries after the shared initial design")
+    ax2.set_ylabel("best loss so far / best initial loss (per seed)")
+    ax2.set_title("relative to each seed's initial best; mean ± 0.5σ", fontsize=10)
+    ax2.grid(alpha=0.3)
     for m, c in curves_of(results).items():
         k = np.arange(c.shape[1])
         mean = c.mean(axis=0)
@@ -103,16 +117,18 @@ def write_png(results: dict[str, Any], path: Path) -> Path:
     return path
 
 
-def write_all(results: dict[str, Any], outdir: Path = FIGURES) -> list[Path]:
-    """Write sample_efficiency.json, .csv and .png into ``outdir``; the paths written."""
+def write_all(
+    results: dict[str, Any], outdir: Path = FIGURES, name: str = "sample_efficiency"
+) -> list[Path]:
+    """Write ``<name>.json``, ``.csv`` and ``.png`` into ``outdir``; the paths written."""
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
-    js = outdir / "sample_efficiency.json"
+    js = outdir / f"{name}.json"
     js.write_text(json.dumps(results, indent=1, allow_nan=True))
     return [
         js,
-        write_csv(results, outdir / "sample_efficiency.csv"),
-        write_png(results, outdir / "sample_efficiency.png"),
+        write_csv(results, outdir / f"{name}.csv"),
+        write_png(results, outdir / f"{name}.png"),
     ]
 
 
@@ -120,9 +136,10 @@ def main(argv: list[str] | None = None) -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--results", default=str(FIGURES / "sample_efficiency.json"))
     p.add_argument("--out", default=str(FIGURES))
+    p.add_argument("--name", default=None, help="file stem (default: that of --results)")
     args = p.parse_args(argv)
     results = json.loads(Path(args.results).read_text())
-    for path in write_all(results, Path(args.out)):
+    for path in write_all(results, Path(args.out), args.name or Path(args.results).stem):
         print(f"wrote {path}")
 
 

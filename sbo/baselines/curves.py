@@ -193,6 +193,8 @@ def summarize(
     dict
         ``ks`` (the k used: those < budget, then the budget), ``n`` (the speed-up horizon actually used) and per
         method: ``best_at`` {k: {mean, std, median}}, ``final`` {mean, std, median},
+        ``relative_final`` (final / initial best per seed: {mean, std, median}), ``wins`` (seeds
+        where its final best is strictly the lowest of all methods and below the initial best),
         ``reduction_vs_nominal`` {mean, std, median} (percent, per seed then averaged),
         ``speedup_mean_curve`` (see :func:`speedup` on the seed-mean curves) and
         ``speedup_per_seed`` {``ratios`` per seed (None: undefined), ``median`` of the defined
@@ -212,9 +214,14 @@ def summarize(
         "reference": reference,
         "methods": {},
     }
-    for m, c in curves.items():
+    finals = np.stack([np.asarray(c, dtype=float)[:, -1] for c in curves.values()])  # (M, S)
+    for j, (m, c) in enumerate(curves.items()):
         c = np.asarray(c, dtype=float)
+        others = np.delete(finals, j, axis=0)
+        wins = (c[:, -1] < c[:, 0]) & np.all(c[:, -1] < others, axis=0) if len(others) else []
         entry: dict[str, Any] = {
+            "relative_final": _stat(c[:, -1] / c[:, 0]),
+            "wins": int(np.sum(wins)),
             "best_at": {k: _stat(c[:, k]) for k in ks},
             "final": _stat(c[:, -1]),
             "reduction_vs_nominal": _stat(

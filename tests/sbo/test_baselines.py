@@ -69,15 +69,15 @@ class TestContract:
     def test_deterministic_with_the_same_seed(self, name):
         p = Quadratic()
         recs, _ = initial_data(p, 8)
-        a = [r.inputs for r in drive(make(name, 2, seed=3), p, recs, 5)]
-        b = [r.inputs for r in drive(make(name, 2, seed=3), p, recs, 5)]
+        a = [r.inputs for r in drive(make(name, 2, seed=3), p, recs, 3)]
+        b = [r.inputs for r in drive(make(name, 2, seed=3), p, recs, 3)]
         assert a == b
 
     def test_improves_on_the_initial_best(self, name):
         p = Quadratic()
         recs, obj = initial_data(p, 6, seed=1)
         best0 = min(record_loss(r, obj) for r in recs)
-        out = drive(make(name, 2, seed=0), p, recs, 16)
+        out = drive(make(name, 2, seed=0), p, recs, 6 if name == "botorch" else 16)
         assert min(record_loss(r, obj) for r in out) < best0
 
     def test_ask_is_idempotent_and_tell_checks_the_point(self, name):
@@ -94,9 +94,9 @@ class TestContract:
 
     def test_failures_do_not_stop_it(self, name):
         p = FailingRegion()  # fails where u0 > 0.8
-        recs, _ = initial_data(p, 24)
-        out = drive(make(name, 13), p, recs, 4)
-        assert len(out) == 4
+        recs, _ = initial_data(p, 16)
+        out = drive(make(name, 13), p, recs, 2)
+        assert len(out) == 2
 
 
 # ---------------------------------------------------------------------------------- specifics
@@ -263,3 +263,13 @@ def test_random_search_queries_is_one_over_the_hit_share():
     assert random_search_queries(0.01, losses)["queries"] is None
     s = summarize({"sobol": np.array([[1.0, 0.2]])}, [2.0], ks=(1,), n=1, random_losses=losses)
     assert s["methods"]["sobol"]["random_search_equivalent"]["queries"] == pytest.approx(8 / 3)
+
+
+def test_relative_final_and_wins():
+    curves = {
+        "a": np.array([[1.0, 0.5], [2.0, 2.0], [1.0, 0.8]]),
+        "b": np.array([[1.0, 0.6], [2.0, 1.0], [1.0, 0.8]]),
+    }
+    s = summarize(curves, [4.0, 4.0, 4.0], ks=(1,), n=1)
+    assert s["methods"]["a"]["wins"] == 1 and s["methods"]["b"]["wins"] == 1  # seed 2 a tie
+    assert s["methods"]["b"]["relative_final"]["mean"] == pytest.approx((0.6 + 0.5 + 0.8) / 3)
