@@ -33,7 +33,9 @@ __all__ = [
 #: ``"exclude"``: left out (their inputs still count as evaluated, so they are never re-proposed).
 #: ``"penalty"``: included with, for every output, the worst value (largest scaled distance to its
 #: target) observed among the successful evaluations, so the surrogate learns to avoid the region.
-FAILURE_POLICIES: tuple[str, ...] = ("exclude", "penalty")
+#: ``"classifier"``: excluded from the regression; a feasibility classifier p(ok | x) trained on
+#: every evaluation adds ``feasibility_weight * -log p(ok | x)`` to the search objective.
+FAILURE_POLICIES: tuple[str, ...] = ("exclude", "penalty", "classifier")
 
 
 class ConfigError(ValueError):
@@ -245,6 +247,8 @@ class LoopConfig:
         Re-run the Optuna study every k iterations (0: tune once, on the initial data).
     failure_policy : str
         One of :data:`FAILURE_POLICIES`.
+    feasibility_weight : float
+        Weight of ``-log p(ok | x)`` in the search objective (policy ``"classifier"``).
     hyper : HyperParams
         Hyper-parameters used when tuning is disabled (``tuning.n_trials == 0``).
     train, tuning, search, stop
@@ -256,6 +260,7 @@ class LoopConfig:
     seed: int = 0
     retune_every: int = 0
     failure_policy: str = "penalty"
+    feasibility_weight: float = 1.0
     hyper: HyperParams = field(default_factory=HyperParams)
     train: TrainConfig = field(default_factory=TrainConfig)
     tuning: TuningConfig = field(default_factory=TuningConfig)
@@ -271,6 +276,10 @@ class LoopConfig:
             raise ConfigError(f"loop.seed must be >= 0, got {self.seed}")
         if self.retune_every < 0:
             raise ConfigError(f"loop.retune_every must be >= 0, got {self.retune_every}")
+        if not (self.feasibility_weight >= 0 and math.isfinite(self.feasibility_weight)):
+            raise ConfigError(
+                f"loop.feasibility_weight must be >= 0, got {self.feasibility_weight}"
+            )
         if self.failure_policy not in FAILURE_POLICIES:
             raise ConfigError(
                 f"loop.failure_policy must be one of {FAILURE_POLICIES}, got {self.failure_policy!r}"

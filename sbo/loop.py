@@ -212,6 +212,20 @@ class Loop:
         self._put_meta("hyper/latest", res.hyper.to_dict())
         return res.hyper, res.wall_s
 
+    def _feasibility(self, i: int):
+        """Feasibility classifier for policy ``"classifier"`` (None if not used or one class)."""
+        if self.config.failure_policy != "classifier":
+            return None
+        from sbo.feasibility import FeasibilityModel
+
+        recs = [r for r in self.records if r.source in ("initial", "surrogate")]
+        ok = np.array([r.ok for r in recs])
+        if ok.all() or not ok.any():
+            return None
+        X = np.asarray([r.inputs for r in recs], dtype=float)
+        model = FeasibilityModel(threads=self.config.train.threads)
+        return model.fit(X, ok, seed=derive_seed(self.config.seed, i, "feasibility"))
+
     def _stop_before(self, i: int) -> str | None:
         stop = self.config.stop
         best = self.best_record()
@@ -236,8 +250,15 @@ class Loop:
         hyper, tune_s = self._hyper_for(i, X, Y)
         sur = Surrogate(hyper, cfg.train).fit(X, Y, seed=derive_seed(cfg.seed, i, "train"))
         evaluated = np.asarray([r.inputs for r in self.records], dtype=float)
+        feas = self._feasibility(i)
         found = InputSearch(cfg.search).run(
-            sur, self.objective, self.bounds, derive_seed(cfg.seed, i, "search"), evaluated
+            sur,
+            self.objective,
+            self.bounds,
+            derive_seed(cfg.seed, i, "search"),
+            evaluated,
+            feasibility=feas,
+            feasibility_weight=cfg.feasibility_weight,
         )
         stats = {
             "predicted_loss": found.loss if math.isfinite(found.loss) else None,

@@ -81,6 +81,8 @@ class InputSearch:
         bounds: np.ndarray,
         seed: int,
         exclude: np.ndarray | None = None,
+        feasibility=None,
+        feasibility_weight: float = 1.0,
     ) -> SearchResult:
         """Run the search.
 
@@ -96,6 +98,9 @@ class InputSearch:
             Seeds the Sobol start vectors.
         exclude : ndarray, shape (M, d), optional
             Already evaluated inputs (physical units) that must not be proposed again.
+        feasibility : object with ``penalty(x: Tensor (..., d)) -> Tensor (...)``, optional
+            E.g. :class:`sbo.feasibility.FeasibilityModel`; ``feasibility_weight * penalty(x)``
+            (``-log p(ok | x)``) is added to the loss.
         """
         cfg = self.config
         t0 = time.perf_counter()
@@ -114,6 +119,8 @@ class InputSearch:
                 x = lo_t + u * w_t
                 # the penalty on u against [0, 1] is the penalty on x normalised by the width
                 loss = objective.torch(surrogate.forward(x), u, unit)
+                if feasibility is not None:
+                    loss = loss + feasibility_weight * feasibility.penalty(x)
                 with torch.no_grad():
                     better = loss < best_loss
                     best_loss = torch.where(better, loss, best_loss)
@@ -129,7 +136,11 @@ class InputSearch:
         cand = lo + u_best * width
         # re-score the (clipped) candidates without the penalty they no longer violate
         with torch.no_grad(), torch_threads(cfg.threads):
-            losses = objective.torch(surrogate.forward(torch.from_numpy(cand))).numpy()
+            xc = torch.from_numpy(cand)
+            losses = objective.torch(surrogate.forward(xc))
+            if feasibility is not None:
+                losses = losses + feasibility_weight * feasibility.penalty(xc)
+            losses = losses.numpy()
         order = np.argsort(losses, kind="stable")
         cand, losses = cand[order], losses[order]
         n_dup, chosen = 0, None

@@ -99,7 +99,7 @@ def test_stop_no_data_when_everything_fails():
     assert res.n_failed == 9 and res.nominal.status == "crashed" and math.isinf(res.nominal.loss)
 
 
-@pytest.mark.parametrize("policy", ["exclude", "penalty"])
+@pytest.mark.parametrize("policy", ["exclude", "penalty", "classifier"])
 def test_failures_are_stored_and_skipped(tmp_path, policy):
     p = FailingRegion()
     with Store(tmp_path / "s.sqlite", fingerprint=fingerprint_of(p)) as store:
@@ -116,7 +116,7 @@ def test_failures_are_stored_and_skipped(tmp_path, policy):
         assert len(recs) == res.n_evaluations == 1 + 64 + 4
         X, Y = loop.dataset()
         n_ok = sum(r.ok for r in recs if r.source != "baseline")
-        assert len(X) == (n_ok if policy == "exclude" else len(recs) - 1)
+        assert len(X) == (len(recs) - 1 if policy == "penalty" else n_ok)
         assert np.all(np.isfinite(Y))
     assert res.stop_reason == "max_iterations" and res.best.status == "ok"
 
@@ -235,3 +235,30 @@ def test_two_workers_same_decisions_as_serial():
     finally:
         ev.close()
     assert pooled == serial
+
+
+def test_classifier_policy_keeps_proposals_out_of_the_failing_region():
+    p = FailingRegion()
+    cfg = fast(n_initial=64, max_iterations=5, failure_policy="classifier", feasibility_weight=2.0)
+    loop = Loop(p, config=cfg, evaluator=SerialEvaluator())
+    loop.run()
+    proposals = [r for r in loop.records if r.source == "surrogate"]
+    assert len(proposals) == 5 and all(r.ok for r in proposals)
+
+
+def test_feasibility_model_learns_a_boundary():
+    from sbo.feasibility import FeasibilityModel
+
+    bounds = np.array([[0.0, 1.0], [0.0, 1.0]])
+    X = sobol_points(200, bounds)
+    ok = X[:, 0] + X[:, 1] < 1.2
+    m = FeasibilityModel().fit(X, ok, seed=0)
+    assert m.train_accuracy > 0.95
+    Xt = sobol_points(200, bounds, seed=1)
+    assert np.mean((m.probability(Xt) > 0.5) == (Xt[:, 0] + Xt[:, 1] < 1.2)) > 0.9
+
+
+def sobol_points(n, bounds, seed=0):
+    from sbo.search import sobol
+
+    return sobol(n, bounds, seed)
