@@ -45,7 +45,7 @@ import numpy as np
 
 from sbo.baselines import make_baseline, run_baseline
 from sbo.baselines.curves import curves_from_records, summarize
-from sbo.config import LoopConfig, SearchConfig, StopConfig, TuningConfig, to_dict
+from sbo.config import FAILURE_POLICIES, LoopConfig, SearchConfig, StopConfig, TuningConfig, to_dict
 from sbo.loop import Loop, derive_seed, initial_key
 from sbo.store import Store, fingerprint_of
 
@@ -236,7 +236,7 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument(
         "--failure-policy",
         default="exclude",
-        choices=("exclude", "penalty"),
+        choices=FAILURE_POLICIES,
         help="the loop's failure policy (LoopConfig.failure_policy; product default exclude)",
     )
     p.add_argument(
@@ -293,6 +293,7 @@ def run_study(args: argparse.Namespace, argv: list[str] | None) -> dict[str, Any
     def log(msg: str) -> None:
         print(f"[{time.strftime('%H:%M:%S')}] {msg}", file=sys.stderr, flush=True)
 
+    git_start = _git_state()  # the code the workers import; compared with the end below
     t_all = time.perf_counter()
     per_seed = []
     with make_evaluator(workers=args.workers) as evaluator:
@@ -315,7 +316,8 @@ def run_study(args: argparse.Namespace, argv: list[str] | None) -> dict[str, Any
         "per_seed": per_seed,
         "store": str(store_path),
         "date_utc": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
-        "git": _git_state(),
+        "git": git_start,
+        "git_end": _git_state(),
     }
     return json.loads(json.dumps(results, default=_json_default, allow_nan=True))
 
@@ -337,6 +339,8 @@ def report(results: dict[str, Any]) -> dict[str, Any]:
         f"total wall {results['wall_s_total']:.0f} s; git {results['git']['commit'][:10]}"
         + (" (dirty)" if results["git"]["dirty"] else "")
     )
+    if results.get("git_end") and results["git_end"] != results["git"]:
+        print(f"WARNING: the checkout changed during the study (end: {results['git_end']})")
     print(
         f"initial best loss {np.mean([s['initial_best'] for s in per_seed]):.4f}, nominal "
         f"{np.mean([s['nominal_loss'] for s in per_seed]):.4f} (mean over seeds)\n"
