@@ -93,3 +93,24 @@ def assert_clean_usage_error(res: subprocess.CompletedProcess, *needles: str) ->
     assert "Traceback" not in text, text[-3000:]
     for n in needles:
         assert n.lower() in text.lower(), f"{n!r} not in:\n{text[-3000:]}"
+
+
+def optimize_in_process(argv: list[str]) -> subprocess.CompletedProcess:
+    """``sbo.optimize.main(argv)`` in this process (no interpreter start-up: for fast checks of
+    refusals that happen before any work)."""
+    import contextlib
+    import io
+    import traceback
+
+    from sbo.optimize import main
+
+    out, err = io.StringIO(), io.StringIO()
+    try:
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+            code = main([str(a) for a in argv])
+    except SystemExit as exc:
+        code = exc.code if isinstance(exc.code, int) else 1
+    except Exception:
+        err.write(traceback.format_exc())
+        code = 1
+    return subprocess.CompletedProcess(argv, code, out.getvalue(), err.getvalue())

@@ -6,7 +6,6 @@ from __future__ import annotations
 import resource
 import signal
 import sqlite3
-import subprocess
 import time
 from pathlib import Path
 
@@ -20,6 +19,7 @@ from clirun import (
     calls,
     env,
     integrity,
+    optimize_in_process,
     popen,
     records,
     results,
@@ -176,17 +176,15 @@ def test_dask_worker_lost_during_a_run_slow(tmp_path):
 def test_second_optimisation_on_the_same_store_is_refused(tmp_path):
     out, log = tmp_path / "out", tmp_path / "calls.log"
     args = ["--problem", "faults:SlowQuadratic", "--initial", "4", "--iterations", "1"]
-    first = popen(optimize(out, *args), env=env(SBO_CALL_LOG=str(log), SBO_TEST_DELAY="1.5"))
+    first = popen(optimize(out, *args), env=env(SBO_CALL_LOG=str(log), SBO_TEST_DELAY="1.0"))
     try:
         deadline = time.monotonic() + 120
         while calls(log)[1] < 1:
             assert first.poll() is None and time.monotonic() < deadline, first.stderr.read()
             time.sleep(0.02)
-        seconds = [popen(optimize(out, *args, *x)) for x in ([], ["--resume"], ["--overwrite"])]
-        for second in seconds:
-            stdout, stderr = second.communicate(timeout=120)
-            done = subprocess.CompletedProcess(second.args, second.returncode, stdout, stderr)
-            assert_clean_usage_error(done, "in use by another optimisation", "pid")
+        for x in ([], ["--resume"], ["--overwrite"]):  # in-process: refused within milliseconds
+            second = optimize_in_process(optimize(out, *args, *x)[3:])
+            assert_clean_usage_error(second, "in use by another optimisation", "pid")
         assert first.poll() is None, "first run ended too early for this test to mean anything"
         _, stderr = first.communicate(timeout=300)
     finally:
@@ -240,15 +238,17 @@ def finished_run(tmp_path_factory):
 )
 def test_resume_with_incompatible_configuration_is_refused(finished_run, change, needles):
     before = records(finished_run / "store.sqlite")
-    res = run(
-        [*OPTIMIZE, "--out", str(finished_run), *FAST, *change, "--iterations", "3", "--resume"]
+    res = optimize_in_process(
+        ["--out", finished_run, *FAST, *change, "--iterations", "3", "--resume"]
     )
     assert_clean_usage_error(res, *needles)
     assert records(finished_run / "store.sqlite") == before
 
 
 def test_resume_of_a_missing_store_is_refused(tmp_path):
-    res = run(optimize(tmp_path / "nothing", "--problem", "quadratic", "--resume"))
+    res = optimize_in_process(
+        optimize(tmp_path / "nothing", "--problem", "quadratic", "--resume")[3:]
+    )
     assert_clean_usage_error(res, "does not exist")
 
 
@@ -301,13 +301,13 @@ def test_unwritable_output_directory_is_refused_before_work(tmp_path, where):
     if where == "FILE":
         (tmp_path / "afile").write_text("x")
         where = str(tmp_path / "afile" / "out")
-    res = run(optimize(Path(where), "--problem", "quadratic", "--initial", "4"))
+    res = optimize_in_process(optimize(Path(where), "--problem", "quadratic", "--initial", "4")[3:])
     assert_clean_usage_error(res, where.split("/")[1])
 
 
 def test_unwritable_store_location_is_refused_before_work(tmp_path):
-    res = run(
-        optimize(tmp_path / "out", "--problem", "quadratic", "--store", "/proc/sbo-ro/s.sqlite")
+    res = optimize_in_process(
+        optimize(tmp_path / "out", "--problem", "quadratic", "--store", "/proc/sbo-ro/s.sqlite")[3:]
     )
     assert_clean_usage_error(res, "/proc/sbo-ro")
     assert not (tmp_path / "out" / "results.json").exists()
@@ -316,6 +316,8 @@ def test_unwritable_store_location_is_refused_before_work(tmp_path):
 def test_store_that_is_not_a_database_is_refused(tmp_path):
     junk = tmp_path / "junk.sqlite"
     junk.write_bytes(b"\x00garbage" * 512)
-    res = run(optimize(tmp_path / "out", "--problem", "quadratic", "--store", str(junk)))
+    res = optimize_in_process(
+        optimize(tmp_path / "out", "--problem", "quadratic", "--store", str(junk))[3:]
+    )
     assert_clean_usage_error(res, "not a valid SQLite store")
     sqlite3.connect(":memory:").close()

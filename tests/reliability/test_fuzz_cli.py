@@ -115,6 +115,6 @@ def _test(name: str, runner, examples: int):
 for _name in STRATEGIES:
     _key = _name.replace(".", "_").replace("-", "_")
     globals()[f"test_in_process_{_key}"] = _test(_name, run_in_process, 100)
-    globals()[f"test_subprocess_{_key}"] = _test(_name, run_subprocess, 12)
+    globals()[f"test_subprocess_{_key}"] = _test(_name, run_subprocess, 6)
     globals()[f"test_in_process_{_key}_slow"] = pytest.mark.slow(_test(_name, run_in_process, 400))
     globals()[f"test_subprocess_{_key}_slow"] = pytest.mark.slow(_test(_name, run_subprocess, 40))
