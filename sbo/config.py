@@ -259,7 +259,7 @@ class LoopConfig:
     max_iterations: int = 30
     seed: int = 0
     retune_every: int = 0
-    failure_policy: str = "penalty"
+    failure_policy: str = "classifier"
     feasibility_weight: float = 1.0
     hyper: HyperParams = field(default_factory=HyperParams)
     train: TrainConfig = field(default_factory=TrainConfig)
