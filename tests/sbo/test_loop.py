@@ -262,3 +262,29 @@ def sobol_points(n, bounds, seed=0):
     from sbo.search import sobol
 
     return sobol(n, bounds, seed)
+
+
+class FailingInterruptAfter(FailingRegion):
+    def __init__(self, n):
+        super().__init__()
+        self.n, self.calls = n, 0
+
+    def evaluate(self, x):
+        self.calls += 1
+        if self.calls == self.n:
+            raise KeyboardInterrupt
+        return super().evaluate(x)
+
+
+def test_resume_with_failures_and_classifier_equals_uninterrupted(tmp_path):
+    cfg = fast(n_initial=40, max_iterations=4, failure_policy="classifier")
+    fp = fingerprint_of(FailingRegion())
+    with Store(tmp_path / "a.sqlite", fingerprint=fp) as store:
+        full = run(FailingRegion(), cfg, store)
+    with Store(tmp_path / "b.sqlite", fingerprint=fp) as store:
+        with pytest.raises(KeyboardInterrupt):
+            run(FailingInterruptAfter(43), cfg, store)
+    with Store(tmp_path / "b.sqlite", fingerprint=fp, create=False) as store:
+        resumed = run(FailingInterruptAfter(10**9), cfg, store)
+    assert full.n_failed > 0
+    assert resumed.decisions() == full.decisions()
