@@ -13,7 +13,7 @@ one run ``seed<k>`` per seed):
    (by :class:`sbo.Loop`, keys ``nominal``/``initial/*``, ``--workers`` processes) and shared by
    every method: the dominant cost is paid once per seed;
 2. ours: :class:`sbo.Loop` runs ``--iterations`` surrogate iterations (keys ``iter/*``) with the
-   product's default LoopConfig except that the goal and no-improvement stops are disabled so
+   product's default LoopConfig (including its failure policy) except that the goal and no-improvement stops are disabled so
    every method gets the same budget (a loop that stops because its proposal repeats keeps its
    best, flat);
 3. every baseline continues from the same initial records for the same budget, one query per
@@ -235,9 +235,9 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--workers", type=int, default=2, help="processes evaluating the simulations")
     p.add_argument(
         "--failure-policy",
-        default="exclude",
+        default=LoopConfig().failure_policy,
         choices=FAILURE_POLICIES,
-        help="the loop's failure policy (LoopConfig.failure_policy; product default exclude)",
+        help=f"the loop's failure policy (default: the product's, {LoopConfig().failure_policy})",
     )
     p.add_argument(
         "--gp-failure-policy",
