@@ -61,7 +61,7 @@ def test_every_failure_kind_is_stored_with_reason_and_run_completes(tmp_path):
     assert results(out)["n_failed"] == sum(len(v) for k, v in by_status.items() if k != "ok")
 
 
-@pytest.mark.parametrize("policy", ["exclude", "penalty"])
+@pytest.mark.parametrize("policy", ["exclude", "penalty", "classifier"])
 def test_surrogate_never_trains_on_nan(tmp_path, monkeypatch, policy):
     import faults
 
