@@ -346,6 +346,32 @@ def report(results: dict[str, Any]) -> dict[str, Any]:
         f"{np.mean([s['nominal_loss'] for s in per_seed]):.4f} (mean over seeds)\n"
     )
     print(table(results["summary"], per_seed, methods))
+    fracs = list(next(iter(results["summary"]["methods"].values()))["to_fraction"])
+    print(
+        "\nqueries to bring the loss down to f × each seed's initial best: median over seeds "
+        "(misses count as budget + 1; '>' = lower bound), seeds that got there\n"
+    )
+    print("| method | " + " | ".join(f"f = {f}" for f in fracs) + " |")
+    print("|" + "---|" * (len(fracs) + 1))
+    for m in methods:
+        cells = []
+        for f in fracs:
+            t = results["summary"]["methods"][m]["to_fraction"][f]
+            mark = ">" if t["median_censored"] else ""
+            med = results["iterations"] if t["median_censored"] else t["median"]
+            cells.append(f"{mark}{med:g} ({t['reached']}/{len(per_seed)})")
+        print(f"| {m} | " + " | ".join(cells) + " |")
+    rnd = results["summary"].get("random_to_fraction")
+    if rnd:
+        cells = []
+        for f in fracs:
+            qs = rnd[f]["queries"]
+            cells.append(
+                f"{rnd[f]['median']:.0f}"
+                if rnd[f]["median"] is not None
+                else f"> {rnd[f]['n_samples']} ({sum(q is None for q in qs)} levels unsampled)"
+            )
+        print("| i.i.d. random search: expected 1/p (median) | " + " | ".join(cells) + " |")
     print("\nfinal best loss per seed (bold: lowest, if below the initial best):\n")
     print("| seed | initial best | " + " | ".join(methods) + " |")
     print("|" + "---|" * (len(methods) + 2))

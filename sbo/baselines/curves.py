@@ -15,6 +15,10 @@ Summary numbers:
   reach it over the queries the method needs. Computed on the seed-mean curves (the paper's
   figure) and per seed (its median is reported with how many seeds reached the level);
 * ``reduction_vs_nominal``: ``1 - best / nominal loss``, in percent (the paper's "74 % lower");
+* ``queries_to_fraction``: per seed, the queries needed to bring the loss down to ``f`` x that
+  seed's initial best (f = 0.81 is the paper's 0.16 -> 0.13), ``None`` if not within the budget;
+  summarised as the number of seeds that got there and the median over all seeds with the
+  misses counted as ``budget + 1`` (a lower bound, marked ``>`` when it is one);
 * ``random_search_queries(level, losses)``: a low-variance estimate of what quasi-random search
   needs to reach a level: ``1 / p`` with ``p`` the share of Sobol-sampled evaluations (every
   initial design and every Sobol-search query of the study; failures count as misses) whose loss
@@ -42,6 +46,7 @@ __all__ = [
     "best_so_far",
     "curves_from_records",
     "queries_to_reach",
+    "queries_to_fraction",
     "random_search_queries",
     "reduction_vs_nominal",
     "speedup",
@@ -153,6 +158,27 @@ def reduction_vs_nominal(nominal_loss: float, best_loss: float) -> float:
     return 100.0 * (1.0 - best_loss / nominal_loss)
 
 
+def queries_to_fraction(curves: np.ndarray, fraction: float) -> dict[str, Any]:
+    """Queries to reach ``fraction`` x the initial best, per seed, for (S, budget + 1) curves.
+
+    Returns ``fraction``, ``queries`` (per seed, None when not reached), ``reached`` (seeds) and
+    ``median`` (over all seeds, misses as ``budget + 1``) with ``median_censored`` true when that
+    median is a miss (then it is only a lower bound).
+    """
+    c = np.asarray(curves, dtype=float)
+    budget = c.shape[1] - 1
+    q = [queries_to_reach(row, fraction * row[0]) for row in c]
+    filled = sorted(budget + 1 if v is None else v for v in q)
+    med = float(np.median(filled))
+    return {
+        "fraction": float(fraction),
+        "queries": q,
+        "reached": sum(v is not None for v in q),
+        "median": med,
+        "median_censored": med > budget,
+    }
+
+
 def random_search_queries(level: float, losses: Sequence[float]) -> dict[str, Any]:
     """Expected quasi-random queries to reach ``level``: ``1 / p`` (see module docstring).
 
@@ -185,15 +211,20 @@ def summarize(
     reference: str = "sobol",
     n: int = 30,
     random_losses: Sequence[float] | None = None,
+    fractions: Sequence[float] = (0.9, 0.81, 0.7, 0.5),
 ) -> dict[str, Any]:
     """Per-method summary of (S, budget + 1) curves over S seeds.
 
     Returns
     -------
     dict
-        ``ks`` (the k used: those < budget, then the budget), ``n`` (the speed-up horizon actually used) and per
+        ``ks`` (the k used: those < budget, then the budget), ``random_to_fraction`` (with
+        ``random_losses``: per seed, :func:`random_search_queries` at ``f`` x its initial best,
+        and their median over seeds, a never-sampled level counting as infinite -- None when
+        that makes the median infinite), ``n`` (the speed-up horizon actually used) and per
         method: ``best_at`` {k: {mean, std, median}}, ``final`` {mean, std, median},
-        ``relative_final`` (final / initial best per seed: {mean, std, median}), ``wins`` (seeds
+        ``relative_final`` (final / initial best per seed: {mean, std, median}),
+        ``to_fraction`` ({str(f): :func:`queries_to_fraction`} for ``fractions``), ``wins`` (seeds
         where its final best is strictly the lowest of all methods and below the initial best),
         ``reduction_vs_nominal`` {mean, std, median} (percent, per seed then averaged),
         ``speedup_mean_curve`` (see :func:`speedup` on the seed-mean curves) and
@@ -214,6 +245,17 @@ def summarize(
         "reference": reference,
         "methods": {},
     }
+    if random_losses is not None:  # expected i.i.d. random queries to f x each seed's initial best
+        c0 = np.asarray(next(iter(curves.values())), dtype=float)[:, 0]
+        out["random_to_fraction"] = {}
+        for f in fractions:
+            per = [random_search_queries(f * v, random_losses)["queries"] for v in c0]
+            med = statistics.median([math.inf if q is None else q for q in per])
+            out["random_to_fraction"][f"{f:g}"] = {
+                "queries": per,
+                "median": med if math.isfinite(med) else None,
+                "n_samples": len(random_losses),
+            }
     finals = np.stack([np.asarray(c, dtype=float)[:, -1] for c in curves.values()])  # (M, S)
     for j, (m, c) in enumerate(curves.items()):
         c = np.asarray(c, dtype=float)
@@ -221,6 +263,7 @@ def summarize(
         wins = (c[:, -1] < c[:, 0]) & np.all(c[:, -1] < others, axis=0) if len(others) else []
         entry: dict[str, Any] = {
             "relative_final": _stat(c[:, -1] / c[:, 0]),
+            "to_fraction": {f"{f:g}": queries_to_fraction(c, f) for f in fractions},
             "wins": int(np.sum(wins)),
             "best_at": {k: _stat(c[:, k]) for k in ks},
             "final": _stat(c[:, -1]),

@@ -273,3 +273,26 @@ def test_relative_final_and_wins():
     s = summarize(curves, [4.0, 4.0, 4.0], ks=(1,), n=1)
     assert s["methods"]["a"]["wins"] == 1 and s["methods"]["b"]["wins"] == 1  # seed 2 a tie
     assert s["methods"]["b"]["relative_final"]["mean"] == pytest.approx((0.6 + 0.5 + 0.8) / 3)
+
+
+def test_queries_to_fraction_of_the_initial_best():
+    from sbo.baselines.curves import queries_to_fraction
+
+    c = np.array([[1.0, 0.95, 0.8, 0.8], [2.0, 2.0, 2.0, 2.0], [0.5, 0.4, 0.4, 0.3]])
+    t = queries_to_fraction(c, 0.81)  # levels 0.81, 1.62, 0.405
+    assert t["queries"] == [2, None, 1]
+    assert t["reached"] == 2
+    assert t["median"] == 2 and not t["median_censored"]
+    t = queries_to_fraction(c, 0.5)  # nobody: median is budget + 1 = 4, a lower bound
+    assert t["median"] == 4 and t["median_censored"]
+
+
+def test_random_to_fraction_uses_each_seeds_initial_best():
+    curves = {"sobol": np.array([[1.0, 1.0], [0.5, 0.5]])}
+    losses = [0.1, 0.45, 0.85, 2.0, 3.0, math.inf, 4.0, 5.0]
+    s = summarize(curves, [9.0, 9.0], ks=(1,), n=1, random_losses=losses, fractions=(0.9,))
+    r = s["random_to_fraction"]["0.9"]
+    assert r["queries"] == [pytest.approx(8 / 3), pytest.approx(8 / 2)]  # <= 0.9 and <= 0.45
+    assert r["median"] == pytest.approx((8 / 3 + 4) / 2)
+    s = summarize(curves, [9.0, 9.0], ks=(1,), n=1, random_losses=losses, fractions=(0.1,))
+    assert s["random_to_fraction"]["0.1"]["median"] is None  # 0.05 never sampled: infinite
