@@ -1,7 +1,8 @@
 """``python -m sbo.optimize``: run the surrogate-based optimisation and write its report.
 
 Writes into ``--out``: ``store.sqlite`` (default store), ``results.json``, ``report.md``,
-``best_loss.png`` + ``best_loss.csv``, ``history.csv`` and ``evaluations.csv``.
+``best_loss.png`` + ``best_loss.csv``, ``history.csv``, ``evaluations.csv`` (and
+``evaluations.parquet`` when pyarrow is installed).
 Exit codes: 0 done, 2 bad flag/config/store, 1 store/disk failure mid-run (resumable),
 130 interrupted (resume with ``--resume``).
 """
@@ -9,6 +10,7 @@ Exit codes: 0 done, 2 bad flag/config/store, 1 store/disk failure mid-run (resum
 from __future__ import annotations
 
 import dataclasses
+import importlib.util
 import sys
 from collections.abc import Sequence
 from typing import Any
@@ -193,6 +195,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             out = plan.out_dir
             result.save_json(out / "results.json")
             store.export_csv(out / "evaluations.csv")
+            if importlib.util.find_spec("pyarrow") is not None:  # optional extra
+                store.export_parquet(out / "evaluations.parquet")
             report = write_report(result, out, title=f"SBO run: {plan.run.problem}")
     except (StoreError, OSError) as exc:  # e.g. disk full mid-run: what is stored is kept
         first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
