@@ -21,7 +21,7 @@ import numpy as np
 from sbo.objective import Objective
 from sbo.problem import STATUSES, Outcome, bounds_array
 
-__all__ = ["LANDING_OUTPUTS", "LandingProblem", "parse_aero"]
+__all__ = ["LANDING_OUTPUTS", "LandingProblem", "parse_aero", "simulation_version"]
 
 LANDING_OUTPUTS: tuple[str, ...] = ("sink_rate_fps", "horizontal_velocity_kt", "downrange_ft")
 LANDING_TARGETS: dict[str, float] = {
@@ -45,6 +45,29 @@ LANDING_TOLERANCES: dict[str, float] = {
     "downrange_ft": 250.0,
 }
 AERO_KEYS: tuple[str, ...] = ("drag", "lift", "pitch_moment")
+
+
+def simulation_version() -> str:
+    """SHA-256 (16 hex digits) of the code and data behind a landing evaluation.
+
+    Covers every ``.py`` file of the ``alip`` and ``twin`` packages and every ``.xml`` file of the
+    shipped vehicle models, in a fixed order.
+    """
+    import hashlib
+    from pathlib import Path
+
+    import aircraft
+    import alip
+    import twin
+
+    digest = hashlib.sha256()
+    roots = [(Path(alip.__file__).parent, "*.py"), (Path(twin.__file__).parent, "*.py")]
+    roots.append((Path(aircraft.__file__).parent, "*/*.xml"))
+    for root, pattern in roots:
+        for path in sorted(root.glob(pattern)):
+            digest.update(path.relative_to(root.parent).as_posix().encode())
+            digest.update(path.read_bytes())
+    return digest.hexdigest()[:16]
 
 
 def parse_aero(text: str) -> dict[str, float]:
@@ -110,8 +133,16 @@ class LandingProblem:
         )
 
     def fingerprint_extra(self) -> dict[str, Any]:
-        """What besides the boxes must match on ``--resume``."""
-        return {"vehicle": repr(self.vehicle), "disturbances": repr(self.disturbances)}
+        """What besides the boxes must match on ``--resume``.
+
+        Includes :func:`simulation_version`, so a store written by another version of ALIP, the
+        twin or the vehicle model is refused instead of silently mixing evaluations.
+        """
+        return {
+            "vehicle": repr(self.vehicle),
+            "disturbances": repr(self.disturbances),
+            "simulation_version": simulation_version(),
+        }
 
     def evaluate(self, x: np.ndarray) -> Outcome:
         """Plan with ALIP and fly with the twin; never raises."""

@@ -73,3 +73,11 @@ def test_cli_aero_perturbation(tmp_path):
     res = json.loads((out / "results.json").read_text())
     assert res["n_evaluations"] >= 9
     assert main([*argv[:2], "--out", str(tmp_path / "x"), "--aero", "drag=abc"]) == 2
+
+
+def test_simulation_version_is_stable_and_in_the_fingerprint():
+    from sbo.landing import LandingProblem, simulation_version
+
+    v = simulation_version()
+    assert len(v) == 16 and v == simulation_version()
+    assert LandingProblem().fingerprint_extra()["simulation_version"] == v
