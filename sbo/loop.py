@@ -49,6 +49,11 @@ def iter_key(i: int) -> str:
     return f"iter/{i:06d}"
 
 
+def _is_loop_key(key: str) -> bool:
+    """True for the keys the loop itself asks for (nominal, initial design, iterations)."""
+    return key == NOMINAL_KEY or key.startswith(("initial/", "iter/"))
+
+
 def derive_seed(seed: int, iteration: int, purpose: str) -> int:
     """A 32-bit seed for one random choice, from (root seed, iteration, purpose)."""
     ss = np.random.SeedSequence([int(seed), int(iteration) + 1, zlib.crc32(purpose.encode())])
@@ -108,8 +113,9 @@ class Loop:
         self.evaluator = evaluator
         self.progress = progress
         self.run_id = store.run_id if store is not None else "default"
+        # only this loop's own keys: a shared run may also hold baseline/<method>/* records
         self._records: dict[str, EvaluationRecord] = (
-            {r.key: r for r in store.records()} if store is not None else {}
+            {r.key: r for r in store.records() if _is_loop_key(r.key)} if store is not None else {}
         )
         self._meta: dict[str, Any] = {}
         self._pending = None

@@ -288,3 +288,30 @@ def test_resume_with_failures_and_classifier_equals_uninterrupted(tmp_path):
         resumed = run(FailingInterruptAfter(10**9), cfg, store)
     assert full.n_failed > 0
     assert resumed.decisions() == full.decisions()
+
+
+def test_loop_ignores_baseline_records_in_a_shared_store(tmp_path):
+    from sbo.loop import Loop
+    from sbo.problems import get_problem
+    from sbo.store import EvaluationRecord, Store
+
+    problem = get_problem("quadratic")
+    with Store(tmp_path / "s.sqlite") as store:
+        x = tuple(float(v) for v in problem.bounds.mean(axis=1))
+        store.add(
+            EvaluationRecord(
+                key="baseline/sobol/000000",
+                run_id="default",
+                iteration=0,
+                source="baseline",
+                seed=0,
+                inputs=x,
+                outputs=tuple(0.0 for _ in problem.output_names),
+                status="ok",
+                reason="",
+                wall_s=0.0,
+            )
+        )
+        loop = Loop(problem, store=store)
+        assert loop.records == []
+        assert loop.best_record() is None
