@@ -128,12 +128,20 @@ def run_seed(args, problem, objective, store_path: Path, seed: int, evaluator, l
     with Store(store_path, run_id=f"seed{seed}", fingerprint=fp) as store:
         stored = store.get_meta("bench/wall_s", {}) or {}
         loop = Loop(problem, objective, loop_config(args, seed), store=store)
-        t0 = time.perf_counter()
+
+        def wall(name: str, t0: float, n_before: int) -> float:
+            # on --resume: a phase that simulated nothing new keeps its stored time (a replay
+            # re-derives proposals, which is not the method's cost); otherwise time is added
+            if len(store) == n_before and name in stored:
+                return stored[name]
+            return stored.get(name, 0.0) + (time.perf_counter() - t0)
+
+        t0, n0 = time.perf_counter(), len(store)
         _drive(loop, evaluator, initial=True)
-        walls["initial"] = stored.get("initial", 0.0) + (time.perf_counter() - t0)
+        walls["initial"] = wall("initial", t0, n0)
         log(f"seed {seed}: initial design ({args.initial} + nominal) {walls['initial']:.1f} s")
         for m in args.methods:
-            t0 = time.perf_counter()
+            t0, n0 = time.perf_counter(), len(store)
             if m == "ours":
                 _drive(loop, evaluator, initial=False)
             else:
@@ -148,7 +156,7 @@ def run_seed(args, problem, objective, store_path: Path, seed: int, evaluator, l
                     evaluator=evaluator,
                     seed=seed,
                 )
-            walls[m] = stored.get(m, 0.0) + (time.perf_counter() - t0)
+            walls[m] = wall(m, t0, n0)
             store.put_meta("bench/wall_s", {**stored, **walls})
             log(f"seed {seed}: {m:<8} {walls[m]:8.1f} s")
         records = store.records()
