@@ -25,26 +25,23 @@ Example
 from __future__ import annotations
 
 import contextlib
-import csv
 import dataclasses
 import errno
-import fcntl
 import hashlib
 import json
-import math
 import os
-import re
 import shutil
-import socket
 import sqlite3
 import threading
 import time
-from collections.abc import Iterator, Mapping, Sequence
-from dataclasses import dataclass
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
-from sbo.problem import STATUSES, Outcome
+from sbo import _locking
+from sbo._sqlite import APPLICATION_ID, SCHEMA, SCHEMA_VERSION, sqlite_message
+from sbo.fingerprint import _jsonable, fingerprint_diff, fingerprint_of
+from sbo.records import _COLUMNS, SOURCES, EvaluationRecord, _row_to_record
 
 __all__ = [
     "SOURCES",
@@ -57,43 +54,8 @@ __all__ = [
     "fingerprint_of",
 ]
 
-#: Where an evaluation came from.
-SOURCES: tuple[str, ...] = ("initial", "surrogate", "baseline")
 
-_APPLICATION_ID = 0x53424F31  # "SBO1"
-_SCHEMA_VERSION = 1
 _DEFAULT_MIN_FREE = 16 * 2**20
-
-_SCHEMA = """
-CREATE TABLE IF NOT EXISTS runs (
-    run_id      TEXT PRIMARY KEY,
-    fingerprint TEXT,
-    created_utc REAL NOT NULL,
-    opened_utc  REAL NOT NULL
-);
-CREATE TABLE IF NOT EXISTS meta (
-    run_id TEXT NOT NULL REFERENCES runs(run_id),
-    key    TEXT NOT NULL,
-    value  TEXT NOT NULL,
-    PRIMARY KEY (run_id, key)
-);
-CREATE TABLE IF NOT EXISTS evaluations (
-    run_id      TEXT NOT NULL REFERENCES runs(run_id),
-    seq         INTEGER NOT NULL,
-    key         TEXT NOT NULL,
-    iteration   INTEGER NOT NULL,
-    source      TEXT NOT NULL,
-    seed        INTEGER NOT NULL,
-    inputs      TEXT NOT NULL,
-    outputs     TEXT,
-    status      TEXT NOT NULL,
-    reason      TEXT NOT NULL,
-    wall_s      REAL NOT NULL,
-    created_utc REAL NOT NULL,
-    PRIMARY KEY (run_id, seq),
-    UNIQUE (run_id, key)
-);
-"""
 
 
 class StoreError(Exception):
@@ -113,168 +75,8 @@ class DuplicateKeyError(StoreError):
 
 
 # --------------------------------------------------------------------------------------------
-# record
-# --------------------------------------------------------------------------------------------
-
-
-def _float_tuple(name: str, values: Any) -> tuple[float, ...]:
-    try:
-        return tuple(float(v) for v in values)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"EvaluationRecord.{name} must be a sequence of numbers: {exc}") from exc
-
-
-@dataclass(frozen=True)
-class EvaluationRecord:
-    """One finished simulation, as stored.
-
-    Attributes
-    ----------
-    key : str
-        Unique within a run, e.g. ``"initial/000017"``, ``"iter/000005"``,
-        ``"baseline/<method>/000003"``. Deterministic keys make resume idempotent.
-    run_id : str
-        Run this record belongs to.
-    iteration : int
-        Loop iteration (-1 for the initial design).
-    source : str
-        One of :data:`SOURCES`.
-    seed : int
-        Seed of the run (or of the baseline repetition).
-    inputs : tuple of float, shape (d,)
-        Inputs, physical units.
-    outputs : tuple of float, shape (n,), or None
-        Outputs (``None`` when the simulation produced none).
-    status : str
-        One of :data:`sbo.problem.STATUSES`.
-    reason : str
-        Why the status is not ``ok`` (empty otherwise).
-    wall_s : float
-        Wall-clock time of the simulation, s.
-    seq : int
-        Insertion order within the run (0, 1, ...), assigned by :meth:`Store.add`; -1 before.
-    """
-
-    key: str
-    run_id: str
-    iteration: int
-    source: str
-    seed: int
-    inputs: tuple[float, ...]
-    outputs: tuple[float, ...] | None
-    status: str
-    reason: str
-    wall_s: float
-    seq: int = -1
-
-    def __post_init__(self) -> None:
-        if not isinstance(self.key, str) or not self.key:
-            raise ValueError(f"EvaluationRecord.key must be a non-empty string, got {self.key!r}")
-        if not isinstance(self.run_id, str):
-            raise ValueError(f"EvaluationRecord.run_id must be a string, got {self.run_id!r}")
-        if self.source not in SOURCES:
-            raise ValueError(
-                f"EvaluationRecord.source must be one of {SOURCES}, got {self.source!r}"
-            )
-        if self.status not in STATUSES:
-            raise ValueError(
-                f"EvaluationRecord.status must be one of {STATUSES}, got {self.status!r}"
-            )
-        object.__setattr__(self, "iteration", int(self.iteration))
-        object.__setattr__(self, "seed", int(self.seed))
-        object.__setattr__(self, "seq", int(self.seq))
-        object.__setattr__(self, "wall_s", float(self.wall_s))
-        object.__setattr__(self, "reason", str(self.reason))
-        object.__setattr__(self, "inputs", _float_tuple("inputs", self.inputs))
-        if self.outputs is not None:
-            object.__setattr__(self, "outputs", _float_tuple("outputs", self.outputs))
-
-    @property
-    def ok(self) -> bool:
-        """True when the outputs can be trusted (status ``ok`` and all finite)."""
-        return (
-            self.status == "ok"
-            and self.outputs is not None
-            and all(math.isfinite(v) for v in self.outputs)
-        )
-
-    @property
-    def outcome(self) -> Outcome:
-        """The record as an :class:`~sbo.problem.Outcome`."""
-        return Outcome(y=self.outputs, status=self.status, reason=self.reason, wall_s=self.wall_s)
-
-    @classmethod
-    def from_outcome(
-        cls,
-        key: str,
-        run_id: str,
-        iteration: int,
-        source: str,
-        seed: int,
-        x: Sequence[float],
-        outcome: Outcome,
-    ) -> EvaluationRecord:
-        """Build a record from the inputs and the :class:`~sbo.problem.Outcome` of a simulation."""
-        return cls(
-            key=key,
-            run_id=run_id,
-            iteration=iteration,
-            source=source,
-            seed=seed,
-            inputs=tuple(float(v) for v in x),
-            outputs=outcome.y,
-            status=outcome.status,
-            reason=outcome.reason,
-            wall_s=outcome.wall_s,
-        )
-
-
-def fingerprint_of(problem: Any, **extra: Any) -> dict[str, Any]:
-    """Fingerprint of a :class:`~sbo.problem.Problem` for :class:`Store`.
-
-    Parameters
-    ----------
-    problem : Problem
-        Supplies ``input_names``, ``bounds`` (d, 2) and ``output_names``; its problem id is
-        ``problem.problem_id`` when it has one, else the class's qualified name.
-    **extra
-        Anything else that must match on resume (objective targets, aero scales, ...).
-
-    Returns
-    -------
-    dict
-        JSON-serialisable mapping.
-    """
-    pid = getattr(problem, "problem_id", None)
-    if pid is None:
-        cls = type(problem)
-        pid = f"{cls.__module__}.{cls.__qualname__}"
-    fp: dict[str, Any] = {
-        "problem": str(pid),
-        "input_names": list(problem.input_names),
-        "bounds": [[float(lo), float(hi)] for lo, hi in problem.bounds],
-        "output_names": list(problem.output_names),
-    }
-    fp.update(extra)
-    return _jsonable(fp)
-
-
-# --------------------------------------------------------------------------------------------
 # helpers
 # --------------------------------------------------------------------------------------------
-
-
-def _jsonable(value: Any) -> Any:
-    """Convert tuples, numpy arrays and scalars to plain JSON types (raises TypeError)."""
-    if isinstance(value, Mapping):
-        return {str(k): _jsonable(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_jsonable(v) for v in value]
-    if hasattr(value, "tolist") and callable(value.tolist):  # numpy array / scalar
-        return _jsonable(value.tolist())
-    if value is None or isinstance(value, (bool, int, float, str)):
-        return value
-    raise TypeError(f"not JSON-serialisable: {value!r} ({type(value).__name__})")
 
 
 def _dumps(value: Any, what: str) -> str:
@@ -282,60 +84,6 @@ def _dumps(value: Any, what: str) -> str:
         return json.dumps(_jsonable(value), sort_keys=True, allow_nan=False, separators=(",", ":"))
     except (TypeError, ValueError) as exc:
         raise StoreError(f"{what} must be JSON-serialisable and finite: {exc}") from exc
-
-
-def _diff(stored: Any, given: Any, path: str, out: list[str], labels: Sequence[str]) -> None:
-    if isinstance(stored, dict) and isinstance(given, dict):
-        for k in sorted(set(stored) | set(given)):
-            sub = f"{path}.{k}" if path else k
-            if k not in given:
-                out.append(f"{sub}: stored {stored[k]!r}, missing in the new configuration")
-            elif k not in stored:
-                out.append(f"{sub}: not in the stored run, new configuration has {given[k]!r}")
-            else:
-                names = stored.get("input_names", ()) if k == "bounds" else ()
-                _diff(stored[k], given[k], sub, out, names)
-        return
-    if isinstance(stored, list) and isinstance(given, list) and len(stored) == len(given):
-        if stored != given and all(not isinstance(v, (list, dict)) for v in stored + given):
-            out.append(f"{path}: stored {stored!r}, new {given!r}")
-            return
-        for i, (a, b) in enumerate(zip(stored, given, strict=True)):
-            label = f"{labels[i]!r}" if i < len(labels) and isinstance(labels[i], str) else str(i)
-            _diff(a, b, f"{path}[{label}]", out, ())
-        return
-    if stored != given:
-        out.append(f"{path}: stored {stored!r}, new {given!r}")
-
-
-def fingerprint_diff(stored: Mapping[str, Any], given: Mapping[str, Any]) -> list[str]:
-    """Human-readable differences between two fingerprints (empty when equal)."""
-    out: list[str] = []
-    _diff(_jsonable(stored), _jsonable(given), "", out, ())
-    return out
-
-
-def _lock_path(path: Path, run_id: str) -> Path:
-    if re.fullmatch(r"[A-Za-z0-9_.-]{1,64}", run_id):
-        tag = run_id
-    else:
-        tag = hashlib.sha1(run_id.encode()).hexdigest()[:16]
-    return path.with_name(f"{path.name}.lock-{tag}")
-
-
-def _sqlite_message(exc: sqlite3.Error) -> str:
-    text = str(exc)
-    low = text.lower()
-    name = getattr(exc, "sqlite_errorname", "") or ""
-    if "full" in low or name == "SQLITE_FULL":
-        return f"disk full ({text})"
-    if name in ("SQLITE_IOERR_WRITE", "SQLITE_IOERR_FSYNC", "SQLITE_IOERR_TRUNCATE"):
-        return f"write failed: disk full or failing ({text}, {name})"
-    if "readonly" in low or "read-only" in low:
-        return f"read-only file or directory ({text})"
-    if "not a database" in low or "malformed" in low:
-        return f"not a valid SQLite store ({text})"
-    return text
 
 
 # --------------------------------------------------------------------------------------------
@@ -431,33 +179,24 @@ class Store:
             )
 
     def _acquire_lock(self) -> None:
-        lock = _lock_path(self.path, self.run_id)
+        lock = _locking.lock_path(self.path, self.run_id)
         try:
-            fd = os.open(lock, os.O_RDWR | os.O_CREAT, 0o644)
+            fd = _locking.open_lock_file(lock)
         except OSError as exc:
             raise StoreError(f"cannot create lock file {lock}: {exc.strerror or exc}") from exc
         try:
-            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            _locking.take(fd)
+        except _locking.LockHeldError as held:
+            who = f" (held by {held.holder})" if held.holder else ""
+            raise StoreLockedError(
+                f"run {self.run_id!r} of store {self.path} is in use by another optimisation"
+                f"{who}; wait for it to finish, or use another --store or run id"
+            ) from held.__cause__
         except OSError as exc:
-            holder = ""
-            with contextlib.suppress(OSError, ValueError):
-                holder = os.pread(fd, 4096, 0).decode(errors="replace").strip()
-            os.close(fd)
-            if exc.errno in (errno.EAGAIN, errno.EACCES, errno.EWOULDBLOCK):
-                who = f" (held by {holder})" if holder else ""
-                raise StoreLockedError(
-                    f"run {self.run_id!r} of store {self.path} is in use by another optimisation"
-                    f"{who}; wait for it to finish, or use another --store or run id"
-                ) from exc
             raise StoreError(f"cannot lock {lock}: {exc}") from exc
         self._lock_fd = fd
-        info = (
-            f"pid {os.getpid()} on {socket.gethostname()} since "
-            f"{time.strftime('%Y-%m-%d %H:%M:%S UTC', time.gmtime())}\n"
-        ).encode()
         try:
-            os.ftruncate(fd, 0)
-            os.pwrite(fd, info, 0)
+            _locking.write_holder(fd)
         except OSError as exc:
             raise StoreError(f"cannot write lock file {lock}: {_os_message(exc)}") from exc
 
@@ -472,12 +211,12 @@ class Store:
                 check_same_thread=False,
             )
         except sqlite3.Error as exc:
-            raise StoreError(f"cannot open store {self.path}: {_sqlite_message(exc)}") from exc
+            raise StoreError(f"cannot open store {self.path}: {sqlite_message(exc)}") from exc
         self._conn = conn
         try:
             app_id = conn.execute("PRAGMA application_id").fetchone()[0]
             tables = conn.execute("SELECT count(*) FROM sqlite_master").fetchone()[0]
-            if tables and app_id != _APPLICATION_ID:
+            if tables and app_id != APPLICATION_ID:
                 raise StoreError(f"{self.path} is an SQLite file but not an sbo store")
             mode = conn.execute("PRAGMA journal_mode=WAL").fetchone()[0]
             if str(mode).lower() != "wal":
@@ -486,15 +225,15 @@ class Store:
             conn.execute("PRAGMA foreign_keys=ON")
             with self._transaction() as cur:
                 if not tables:
-                    cur.execute(f"PRAGMA application_id={_APPLICATION_ID}")
-                    cur.execute(f"PRAGMA user_version={_SCHEMA_VERSION}")
-                for stmt in filter(str.strip, _SCHEMA.split(";")):
+                    cur.execute(f"PRAGMA application_id={APPLICATION_ID}")
+                    cur.execute(f"PRAGMA user_version={SCHEMA_VERSION}")
+                for stmt in filter(str.strip, SCHEMA.split(";")):
                     cur.execute(stmt)
                 version = cur.execute("PRAGMA user_version").fetchone()[0]
-                if version != _SCHEMA_VERSION:
+                if version != SCHEMA_VERSION:
                     raise StoreError(
                         f"store {self.path} has schema version {version}, this sbo reads "
-                        f"version {_SCHEMA_VERSION}"
+                        f"version {SCHEMA_VERSION}"
                     )
                 row = cur.execute(
                     "SELECT fingerprint FROM runs WHERE run_id=?", (self.run_id,)
@@ -535,7 +274,7 @@ class Store:
                         )
                     cur.execute("UPDATE runs SET opened_utc=? WHERE run_id=?", (now, self.run_id))
         except sqlite3.Error as exc:
-            raise StoreError(f"cannot open store {self.path}: {_sqlite_message(exc)}") from exc
+            raise StoreError(f"cannot open store {self.path}: {sqlite_message(exc)}") from exc
 
     @contextlib.contextmanager
     def _transaction(self) -> Iterator[sqlite3.Cursor]:
@@ -642,7 +381,7 @@ class Store:
                 )
         except sqlite3.Error as exc:
             raise StoreError(
-                f"cannot store evaluation {record.key!r} in {self.path}: {_sqlite_message(exc)}"
+                f"cannot store evaluation {record.key!r} in {self.path}: {sqlite_message(exc)}"
             ) from exc
         return dataclasses.replace(record, seq=seq)
 
@@ -698,74 +437,23 @@ class Store:
 
     # ----------------------------------------------------------------------------- export
 
-    def _names(self, kind: str, n: int) -> list[str]:
-        fp = self.fingerprint or {}
-        names = fp.get(f"{kind}_names")
-        if isinstance(names, list) and len(names) == n:
-            return [str(v) for v in names]
-        return [f"{kind[0]}{i}" for i in range(n)]
-
-    def _table(self) -> tuple[list[str], list[list[Any]]]:
-        recs = self.records()
-        d = max((len(r.inputs) for r in recs), default=0)
-        n = max((len(r.outputs) for r in recs if r.outputs is not None), default=0)
-        xs = self._names("input", d)
-        ys = self._names("output", n)
-        header = [
-            "seq",
-            "key",
-            "run_id",
-            "iteration",
-            "source",
-            "seed",
-            "status",
-            "reason",
-            "wall_s",
-        ]
-        header += [f"x.{s}" for s in xs] + [f"y.{s}" for s in ys]
-        rows = []
-        for r in recs:
-            out = list(r.outputs) if r.outputs is not None else [None] * n
-            row = [
-                r.seq,
-                r.key,
-                r.run_id,
-                r.iteration,
-                r.source,
-                r.seed,
-                r.status,
-                r.reason,
-                r.wall_s,
-            ]
-            rows.append(row + list(r.inputs) + out)
-        return header, rows
-
     def export_csv(self, path: str | os.PathLike[str]) -> None:
-        """Write this run as CSV (one row per record; floats round-trip exactly). Atomic."""
-        header, rows = self._table()
-        with _atomic_file(Path(path), "w", newline="") as fh:
-            writer = csv.writer(fh)
-            writer.writerow(header)
-            for row in rows:
-                writer.writerow(
-                    ["" if v is None else (repr(v) if isinstance(v, float) else v) for v in row]
-                )
+        """Write this run as CSV (one row per record; floats round-trip exactly). Atomic.
+
+        See :func:`sbo.export.export_csv`.
+        """
+        from sbo.export import export_csv
+
+        export_csv(self, path)
 
     def export_parquet(self, path: str | os.PathLike[str]) -> None:
-        """Write this run as Parquet. Needs the optional dependency ``pyarrow``. Atomic."""
-        try:
-            import pyarrow as pa
-            import pyarrow.parquet as pq
-        except ImportError as exc:
-            raise StoreError(
-                "export_parquet needs the optional dependency pyarrow "
-                "(pip install pyarrow); export_csv works without it"
-            ) from exc
-        header, rows = self._table()
-        columns = {h: [row[i] for row in rows] for i, h in enumerate(header)}
-        table = pa.table(columns)
-        with _atomic_file(Path(path), "wb") as fh:
-            pq.write_table(table, fh)
+        """Write this run as Parquet. Needs the optional dependency ``pyarrow``. Atomic.
+
+        See :func:`sbo.export.export_parquet`.
+        """
+        from sbo.export import export_parquet
+
+        export_parquet(self, path)
 
     # ----------------------------------------------------------------------------- plumbing
 
@@ -775,14 +463,14 @@ class Store:
             with self._mutex:
                 return conn.execute(sql, params).fetchall()
         except sqlite3.Error as exc:
-            raise StoreError(f"cannot read store {self.path}: {_sqlite_message(exc)}") from exc
+            raise StoreError(f"cannot read store {self.path}: {sqlite_message(exc)}") from exc
 
     def _write(self, sql: str, params: tuple, what: str) -> None:
         try:
             with self._transaction() as cur:
                 cur.execute(sql, params)
         except sqlite3.Error as exc:
-            raise StoreError(f"cannot store {what} in {self.path}: {_sqlite_message(exc)}") from exc
+            raise StoreError(f"cannot store {what} in {self.path}: {sqlite_message(exc)}") from exc
 
     def _release(self) -> None:
         if self._conn is not None:
@@ -790,10 +478,7 @@ class Store:
                 self._conn.close()
             self._conn = None
         if self._lock_fd is not None:
-            with contextlib.suppress(OSError):
-                fcntl.flock(self._lock_fd, fcntl.LOCK_UN)
-            with contextlib.suppress(OSError):
-                os.close(self._lock_fd)
+            _locking.release(self._lock_fd)
             self._lock_fd = None
 
     @property
@@ -821,49 +506,9 @@ class Store:
         return f"Store({str(self.path)!r}, run_id={self.run_id!r}, {state})"
 
 
-_COLUMNS = "key, run_id, iteration, source, seed, inputs, outputs, status, reason, wall_s, seq"
-
-
-def _row_to_record(row: tuple) -> EvaluationRecord:
-    key, run_id, iteration, source, seed, inputs, outputs, status, reason, wall_s, seq = row
-    return EvaluationRecord(
-        key=key,
-        run_id=run_id,
-        iteration=iteration,
-        source=source,
-        seed=seed,
-        inputs=tuple(json.loads(inputs)),
-        outputs=None if outputs is None else tuple(json.loads(outputs)),
-        status=status,
-        reason=reason,
-        wall_s=wall_s,
-        seq=seq,
-    )
-
-
 def _os_message(exc: OSError) -> str:
     if exc.errno in (errno.ENOSPC, errno.EDQUOT, errno.EFBIG):
         return f"disk full ({exc.strerror})"
     if exc.errno in (errno.EROFS, errno.EACCES, errno.EPERM):
         return f"not writable ({exc.strerror})"
     return str(exc)
-
-
-@contextlib.contextmanager
-def _atomic_file(path: Path, mode: str, **kwargs: Any) -> Iterator[Any]:
-    """Open a temporary sibling of ``path``; rename it over ``path`` only on success."""
-    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
-    try:
-        with open(tmp, mode, **kwargs) as fh:
-            yield fh
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except OSError as exc:
-        with contextlib.suppress(OSError):
-            tmp.unlink()
-        raise StoreError(f"cannot write {path}: {_os_message(exc)}") from exc
-    except BaseException:
-        with contextlib.suppress(OSError):
-            tmp.unlink()
-        raise
