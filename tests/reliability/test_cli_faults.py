@@ -57,8 +57,16 @@ def test_every_failure_kind_is_stored_with_reason_and_run_completes(tmp_path):
     )
     assert any("non-finite" in r[8] for r in by_status["diverged"])
     assert all("timed out after 1.5 s" in r[8] for r in by_status["timeout"])
-    assert len(recs) == 1 + 16 + 3  # nominal + design + iterations: nothing lost or skipped
-    assert results(out)["n_failed"] == sum(len(v) for k, v in by_status.items() if k != "ok")
+    res_json = results(out)
+    # the loop may stop on its goal before the 3rd iteration; every iteration it ran is stored
+    assert 1 <= res_json["iterations"] <= 3
+    assert res_json["stop_reason"] in ("max_iterations", "goal") or res_json[
+        "stop_reason"
+    ].startswith("converged")
+    assert (
+        len(recs) == 1 + 16 + res_json["iterations"]
+    )  # nominal + design + iterations: nothing lost
+    assert res_json["n_failed"] == sum(len(v) for k, v in by_status.items() if k != "ok")
 
 
 @pytest.mark.parametrize("policy", ["exclude", "penalty", "classifier"])
