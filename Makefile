@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test test-slow bench lint format clean
+.PHONY: demo test test-slow bench bench-study lint format clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PY) -m venv $(VENV)
@@ -30,6 +30,12 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_alip.py
 	$(BIN)/python benchmarks/bench_twin.py
 	$(BIN)/python benchmarks/bench_sbo.py
+	$(BIN)/python benchmarks/bench_store.py
+	$(BIN)/python benchmarks/bench_memory.py
+
+# Sample efficiency: ours vs Sobol, BoTorch, CMA-ES, 5 seeds (about 10 minutes on 2 cores).
+bench-study: $(STAMP)
+	$(BIN)/python benchmarks/bench_sample_efficiency.py --seeds 5 --initial 400 --iterations 30 --out runs/sample_efficiency/landing
 
 lint: $(STAMP)
 	$(BIN)/ruff check .
