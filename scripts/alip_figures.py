@@ -28,7 +28,9 @@ def main() -> None:
         except alip.InfeasibleILoads as exc:
             counts[exc.condition] += 1
     share = {k: v / n for k, v in sorted(counts.items())}
-    (OUT / "alip_feasibility.json").write_text(json.dumps({"n": n, "seed": 0, "share": share}, indent=2))
+    (OUT / "alip_feasibility.json").write_text(
+        json.dumps({"n": n, "seed": 0, "share": share}, indent=2)
+    )
     print(json.dumps(share, indent=2))
 
 
