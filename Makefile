@@ -33,9 +33,9 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_store.py
 	$(BIN)/python benchmarks/bench_memory.py
 
-# Sample efficiency: ours vs Sobol, BoTorch, CMA-ES, 5 seeds (about 10 minutes on 2 cores).
+# Sample efficiency: ours vs Sobol, BoTorch, CMA-ES, 10 seeds (about 17 minutes on 2 cores).
 bench-study: $(STAMP)
-	$(BIN)/python benchmarks/bench_sample_efficiency.py --seeds 5 --initial 400 --iterations 30 --out runs/sample_efficiency/landing
+	$(BIN)/python benchmarks/bench_sample_efficiency.py --seeds 10 --initial 400 --iterations 30 --out runs/sample_efficiency/landing-10
 
 lint: $(STAMP)
 	$(BIN)/ruff check .
