@@ -1,7 +1,8 @@
 """Generate ``hv.xml`` (the autoland-sbo orbiter-class glider) from the public data tables.
 
-Run ``python aircraft/hv/make_hv.py`` to rewrite ``aircraft/hv/hv.xml``.  This script is a
-build tool kept next to its output for provenance: nothing imports it at run time.
+Run ``python scripts/make_hv.py`` to rewrite ``aircraft/hv/hv.xml`` from the template
+``aircraft/hv/hv.xml.in``. A build tool (``aircraft/`` holds data only): nothing imports it at
+run time.
 
 Sources (tags as in ``/work/shared/reference/vehicle-data.md``): S1 JSBSim Shuttle.xml,
 S2/S3 FlightGear SpaceShuttle, S4 Space Shuttle Ultra ADDB-style tables (``SSU_Aero.csv`` etc.),
@@ -15,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-HERE = Path(__file__).resolve().parent
+HERE = Path(__file__).resolve().parent.parent / "aircraft" / "hv"
 
 GEAR_DEPLOY_TIME_S = 3.0  # SSU ~3.3 s, FG 1.5 s (vehicle-data 4)
 SPEEDBRAKE_RATE_DPS = 10.8  # 0 -> 87.2 deg in 8.08 s (S3)
