@@ -6,8 +6,7 @@ from their modules on first use, so ``import sbo`` neither imports torch nor set
 
 from __future__ import annotations
 
-import importlib
-from typing import Any
+from sbo._lazy import lazy_exports
 
 _EXPORTS: dict[str, str] = {
     "STATUSES": "sbo.problem",
@@ -31,12 +30,4 @@ _EXPORTS: dict[str, str] = {
 __all__ = sorted(_EXPORTS)
 
 
-def __getattr__(name: str) -> Any:
-    module = _EXPORTS.get(name)
-    if module is None:
-        raise AttributeError(f"module 'sbo' has no attribute {name!r}")
-    return getattr(importlib.import_module(module), name)
-
-
-def __dir__() -> list[str]:
-    return __all__
+__getattr__, __dir__ = lazy_exports(globals(), _EXPORTS)
