@@ -5,6 +5,7 @@ import json
 import pytest
 
 from sbo.config import LoopConfig, SearchConfig, StopConfig, TuningConfig
+from sbo.problem import STATUSES
 
 
 def _available():
@@ -37,15 +38,7 @@ def test_small_budget_beats_nominal():
     assert res.nominal.status == "ok", res.nominal.reason
     assert res.best.loss < res.nominal.loss
     statuses = {h.status for h in res.history}
-    assert statuses <= {
-        "ok",
-        "infeasible",
-        "no_touchdown",
-        "crashed",
-        "diverged",
-        "timeout",
-        "error",
-    }
+    assert statuses <= set(STATUSES)
 
 
 def test_cli_aero_perturbation(tmp_path):

@@ -162,8 +162,8 @@ def test_seeds_differ_by_purpose_and_iteration():
     assert len(s) == 18
 
 
-class InterruptAfter(Quadratic):
-    """Raises KeyboardInterrupt on the n-th call (simulates Ctrl-C / a kill mid-run)."""
+class _InterruptOnCall:
+    """Mixin: raises KeyboardInterrupt on the n-th call (simulates Ctrl-C / a kill mid-run)."""
 
     def __init__(self, n):
         super().__init__()
@@ -174,6 +174,10 @@ class InterruptAfter(Quadratic):
         if self.calls == self.n:
             raise KeyboardInterrupt
         return super().evaluate(x)
+
+
+class InterruptAfter(_InterruptOnCall, Quadratic):
+    """Quadratic that is interrupted on its n-th call."""
 
 
 @pytest.mark.parametrize("cut", [5, 22])  # during the initial design / during the iterations
@@ -264,16 +268,8 @@ def sobol_points(n, bounds, seed=0):
     return sobol(n, bounds, seed)
 
 
-class FailingInterruptAfter(FailingRegion):
-    def __init__(self, n):
-        super().__init__()
-        self.n, self.calls = n, 0
-
-    def evaluate(self, x):
-        self.calls += 1
-        if self.calls == self.n:
-            raise KeyboardInterrupt
-        return super().evaluate(x)
+class FailingInterruptAfter(_InterruptOnCall, FailingRegion):
+    """FailingRegion that is interrupted on its n-th call."""
 
 
 def test_resume_with_failures_and_classifier_equals_uninterrupted(tmp_path):
