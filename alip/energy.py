@@ -62,7 +62,7 @@ class EnergySolution:
     """Point-mass energy solution along the path.
 
     Node arrays (shape (n,), from x_flare to touchdown, increasing x): ``x_ft``, ``h_ft``,
-    ``v_tas_fps``, ``v_keas``, ``time_s`` (from x_start), ``gear`` (0-1), ``speedbrake_deg``,
+    ``v_tas_fps``, ``v_keas``, ``time_s`` (from x_flare), ``gear`` (0-1), ``speedbrake_deg``,
     ``cl``, ``cl_max``, ``alpha_deg``, ``nz_g``, ``hdot_fps``. The steep glide is described by
     ``steep_h_ft`` / ``steep_speedbrake_deg`` (holding qbar_ref), decreasing h.
     """
@@ -75,7 +75,6 @@ class EnergySolution:
     residual_kt: float
     steep_h_ft: np.ndarray = field(repr=False)
     steep_speedbrake_deg: np.ndarray = field(repr=False)
-    steep_time_s: float = 0.0
     nodes: dict[str, np.ndarray] = field(repr=False, default_factory=dict)
 
 
@@ -299,10 +298,6 @@ def solve_energy(
         )
     v_eas_fps = math.sqrt(2 * il.qbar_ref_psf / RHO0_SLUG_FT3)
     v0 = v_eas_fps / math.sqrt(density_ratio(geo.h_flare_ft))
-    # time on the steep glide: ∫ ds / V with V = V_eas/√σ(h), trapezoid rule in h
-    hs = np.linspace(geo.h_start_ft, geo.h_flare_ft, 41)
-    ds_dh = math.sqrt(1 + geo.tan_steep**2) / geo.tan_steep
-    steep_time = float(np.trapezoid(np.sqrt(density_ratio(hs)) / v_eas_fps, -hs) * ds_dh)
 
     values = dict(
         x_flare=geo.x_flare_ft,
@@ -356,7 +351,6 @@ def solve_energy(
     table = np.asarray(table)
     out = np.asarray(out).ravel()
     nodes = {name: table[:, i].copy() for i, name in enumerate(_NODE_COLUMNS)}
-    nodes["time_s"] = nodes["time_s"] + steep_time
     nodes["gear"] = np.clip(nodes["gear"], 0.0, 1.0)
     nodes["v_keas"] = nodes["v_tas_fps"] * np.sqrt(density_ratio(nodes["h_ft"])) * KT_PER_FPS
     over = nodes["cl"] - nodes["cl_max"]
@@ -384,6 +378,5 @@ def solve_energy(
         residual_kt=residual,
         steep_h_ft=heights,
         steep_speedbrake_deg=steep_sb,
-        steep_time_s=steep_time,
         nodes=nodes,
     )

@@ -54,27 +54,25 @@ class TrimmedPolar:
 
     def casadi_cd(self) -> ca.Function:
         """casadi Function ``CD(CL, M, δsb, gear, h/b)`` (linear interpolation, AD-able)."""
-        grids = [CL_GRID, MACH_GRID, SPEEDBRAKE_GRID, GEAR_GRID, HB_GRID]
-        return ca.interpolant(
-            "cd_trim", "linear", [g.tolist() for g in grids], self.cd.ravel(order="F").tolist()
-        )
+        return _interpolant("cd_trim", (CL_GRID, *_CONDITION_GRIDS), self.cd)
 
     def casadi_alpha(self) -> ca.Function:
         """casadi Function ``α_deg(CL, M, δsb, gear, h/b)``."""
-        grids = [CL_GRID, MACH_GRID, SPEEDBRAKE_GRID, GEAR_GRID, HB_GRID]
-        return ca.interpolant(
-            "alpha_trim",
-            "linear",
-            [g.tolist() for g in grids],
-            self.alpha_deg.ravel(order="F").tolist(),
-        )
+        return _interpolant("alpha_trim", (CL_GRID, *_CONDITION_GRIDS), self.alpha_deg)
 
     def casadi_cl_max(self) -> ca.Function:
         """casadi Function ``CL_max(M, δsb, gear, h/b)``."""
-        grids = [MACH_GRID, SPEEDBRAKE_GRID, GEAR_GRID, HB_GRID]
-        return ca.interpolant(
-            "cl_max", "linear", [g.tolist() for g in grids], self.cl_max.ravel(order="F").tolist()
-        )
+        return _interpolant("cl_max", _CONDITION_GRIDS, self.cl_max)
+
+
+_CONDITION_GRIDS = (MACH_GRID, SPEEDBRAKE_GRID, GEAR_GRID, HB_GRID)
+
+
+def _interpolant(name: str, grids: tuple[np.ndarray, ...], values: np.ndarray) -> ca.Function:
+    """casadi linear interpolant over ``grids`` (values in Fortran order, as casadi expects)."""
+    return ca.interpolant(
+        name, "linear", [g.tolist() for g in grids], values.ravel(order="F").tolist()
+    )
 
 
 def _trim_at_mach(v: VehicleData, mach: float):

@@ -13,7 +13,13 @@ from alip.errors import ILoadsError, InfeasibleILoads
 from alip.geometry import build_geometry
 from alip.iloads import ILoads
 from alip.polar import trimmed_polar
-from alip.reference import PredictedTouchdown, Reference, SolveStats, SpeedbrakeSchedule
+from alip.reference import (
+    PredictedTouchdown,
+    Reference,
+    SolveStats,
+    SpeedbrakeSchedule,
+    ground_speed_kt,
+)
 from alip.vehicle import VehicleData, load_vehicle
 
 __all__ = ["solve"]
@@ -60,18 +66,20 @@ def solve(iloads: ILoads, vehicle: VehicleData | None = None) -> Reference:
     ds = np.hypot(np.diff(x_steep), np.diff(h_steep))
     v_steep = v_eas / np.sqrt(density_ratio(h_steep))
     t_steep = np.concatenate([[0.0], np.cumsum(ds / (0.5 * (v_steep[1:] + v_steep[:-1])))])
+    # the steep glide (constant EAS) is timed here; the energy nodes are timed from x_flare
     profile = {
         **n,
+        "time_s": n["time_s"] + t_steep[-1],
         "gamma_deg": gamma,
         "curvature_per_ft": curvature,
         "x_full_ft": np.concatenate([x_steep[:-1], n["x_ft"]]),
-        "t_full_s": np.concatenate([t_steep[:-1], n["time_s"] - n["time_s"][0] + t_steep[-1]]),
+        "t_full_s": np.concatenate([t_steep[:-1], n["time_s"] + t_steep[-1]]),
     }
     v_td = float(n["v_tas_fps"][-1])
     touchdown = PredictedTouchdown(
         x_ft=float(n["x_ft"][-1]),
         v_keas=float(n["v_keas"][-1]),
-        v_ground_kt=v_td * math.cos(math.radians(gamma[-1])) * KT_PER_FPS,
+        v_ground_kt=ground_speed_kt(v_td, math.radians(gamma[-1])),
         hdot_fps=float(n["hdot_fps"][-1]),
         time_s=float(profile["t_full_s"][-1]),
         alpha_deg=float(n["alpha_deg"][-1]),
