@@ -23,6 +23,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from functools import lru_cache
+from typing import Any
 
 import casadi as ca
 import numpy as np
@@ -259,6 +260,10 @@ def solve_energy(
 ) -> EnergySolution:
     """Solve the speedbrake schedule so that the touchdown speed is ``il.v_land_keas``.
 
+    Three steps: the speedbrake that holds q̄ on the steep glide (:func:`_steep_speedbrake`),
+    the constant final setting below h_flare that reaches v_land (:func:`_final_speedbrake`),
+    and the path checks on the integrated nodes (:func:`_check_path`).
+
     Raises
     ------
     InfeasibleILoads
@@ -268,7 +273,38 @@ def solve_energy(
         :data:`NZ_LIMIT_G`) or ``energy_solution`` (Newton did not converge).
     """
     key = id(polar)
-    steep = _steep_solver(key, polar)
+    heights, steep_sb = _steep_speedbrake(il, geo, vehicle, polar)
+    p = _energy_parameters(il, geo, vehicle, float(steep_sb[-1]))
+    traj, newton, res_fn = _compiled(key, polar)
+    sb2, residual, iterations = _final_speedbrake(il, newton, res_fn, p, float(steep_sb[-1]))
+    table, out = traj(sb2, p)
+    table = np.asarray(table)
+    out = np.asarray(out).ravel()
+    nodes = {name: table[:, i].copy() for i, name in enumerate(_NODE_COLUMNS)}
+    nodes["gear"] = np.clip(nodes["gear"], 0.0, 1.0)
+    nodes["v_keas"] = nodes["v_tas_fps"] * np.sqrt(density_ratio(nodes["h_ft"])) * KT_PER_FPS
+    _check_path(il, nodes)
+    return EnergySolution(
+        final_deg=sb2,
+        steep_deg=float(steep_sb[-1]),
+        tau_final_flare_s=float(out[3]),
+        hdot_entry_fps=float(out[4]),
+        iterations=iterations,
+        residual_kt=residual,
+        steep_h_ft=heights,
+        steep_speedbrake_deg=steep_sb,
+        nodes=nodes,
+    )
+
+
+def _steep_speedbrake(
+    il: ILoads, geo: Geometry, vehicle: VehicleData, polar: TrimmedPolar
+) -> tuple[np.ndarray, np.ndarray]:
+    """Heights (ft) and the speedbrake (deg) that holds ``qbar_ref_psf`` on the steep glide.
+
+    Raises ``energy_solution`` (no convergence) or ``speedbrake_authority``.
+    """
+    steep = _steep_solver(id(polar), polar)
     heights = np.linspace(geo.h_start_ft, geo.h_flare_ft, _STEEP_NODES)
     pv = np.array(
         [
@@ -296,9 +332,15 @@ def solve_energy(
             f"holding qbar_ref_psf={il.qbar_ref_psf:g} on the {il.gamma_steep_deg:g} deg steep glide needs "
             f"{worst:.1f} deg of speedbrake; authority is [0, {SPEEDBRAKE_MAX_DEG}] deg",
         )
+    return heights, steep_sb
+
+
+def _energy_parameters(
+    il: ILoads, geo: Geometry, vehicle: VehicleData, sb0_deg: float
+) -> np.ndarray:
+    """The parameter vector (order :data:`_P`) of the below-h_flare trajectory integration."""
     v_eas_fps = math.sqrt(2 * il.qbar_ref_psf / RHO0_SLUG_FT3)
     v0 = v_eas_fps / math.sqrt(density_ratio(geo.h_flare_ft))
-
     values = dict(
         x_flare=geo.x_flare_ft,
         x_tangent=geo.x_tangent_ft,
@@ -315,7 +357,7 @@ def solve_energy(
         sigma=geo.sigma_ft,
         h_gear=geo.h_gear_ft,
         v0=v0,
-        sb0=float(steep_sb[-1]),
+        sb0=sb0_deg,
         hdot_final=il.hdot_final_fps,
         h_ff=geo.h_final_flare_ft,
         mass=vehicle.mass_slug,
@@ -325,10 +367,19 @@ def solve_energy(
         sb_rate=vehicle.speedbrake_rate_dps,
         gear_time=vehicle.gear_deploy_time_s,
     )
-    p = np.array([values[n] for n in _P])
-    traj, newton, res_fn = _compiled(key, polar)
+    return np.array([values[n] for n in _P])
+
+
+def _final_speedbrake(
+    il: ILoads, newton: Any, res_fn: Any, p: np.ndarray, sb0_deg: float
+) -> tuple[float, float, int]:
+    """Constant speedbrake below h_flare (deg) that touches down at ``v_land_keas``.
+
+    Returns the setting, the Newton residual (kt) and the Newton iteration count.
+    Raises ``energy_solution`` (no convergence) or ``speedbrake_authority``.
+    """
     pt = np.append(p, il.v_land_keas)
-    sb2 = float(newton(float(steep_sb[-1]), pt))
+    sb2 = float(newton(sb0_deg, pt))
     stats = newton.stats()
     residual = float(res_fn(sb2, pt))
     if not (math.isfinite(sb2) and abs(residual) < 1e-3):
@@ -347,12 +398,12 @@ def solve_energy(
             f"touching down at v_land_keas={il.v_land_keas:g} needs {sb2:.1f} deg of speedbrake from h_flare "
             f"({more}); authority is [0, {SPEEDBRAKE_MAX_DEG}] deg",
         )
-    table, out = traj(sb2, p)
-    table = np.asarray(table)
-    out = np.asarray(out).ravel()
-    nodes = {name: table[:, i].copy() for i, name in enumerate(_NODE_COLUMNS)}
-    nodes["gear"] = np.clip(nodes["gear"], 0.0, 1.0)
-    nodes["v_keas"] = nodes["v_tas_fps"] * np.sqrt(density_ratio(nodes["h_ft"])) * KT_PER_FPS
+    iterations = int(stats.get("iter_count", -1)) if isinstance(stats, dict) else -1
+    return sb2, residual, iterations
+
+
+def _check_path(il: ILoads, nodes: dict[str, np.ndarray]) -> None:
+    """Raise ``lift_coefficient`` or ``load_factor`` where the path asks too much."""
     over = nodes["cl"] - nodes["cl_max"]
     if np.any(over > 0):
         i = int(np.argmax(over))
@@ -369,14 +420,3 @@ def solve_energy(
             f"(circle-exponential junction with r_flare_ft={il.r_flare_ft:g}, sigma_ft={il.sigma_ft:g}), "
             f"above the vehicle's {NZ_LIMIT_G} g limit",
         )
-    return EnergySolution(
-        final_deg=sb2,
-        steep_deg=float(steep_sb[-1]),
-        tau_final_flare_s=float(out[3]),
-        hdot_entry_fps=float(out[4]),
-        iterations=int(stats.get("iter_count", -1)) if isinstance(stats, dict) else -1,
-        residual_kt=residual,
-        steep_h_ft=heights,
-        steep_speedbrake_deg=steep_sb,
-        nodes=nodes,
-    )

@@ -5,7 +5,8 @@ h (ft) is the height of the main gear above the runway. Glide-slope angles are n
 descending. The final flare is a sink-rate law in time (see :mod:`alip.energy`), so it is not
 part of this purely geometric description.
 
-Segments and joins (shared/reference/approach-and-landing.md §2):
+Segments and joins (the Shuttle FSSR A/L reference, as in GLS-SSV ``AutolandGuidance.cpp``
+ALGREF; docs/sources.md):
 
 * steep glide  h1(x) = (x_zero - x)·tan|γ1|                       for x <= x_tangent
 * circle       h2(x) = h_center - sqrt(R² - (x - x_center)²)      x_tangent <= x <= x_exp

@@ -30,8 +30,8 @@ class ILoadSpec:
 
 
 #: The i-loads in vector order. Nominal values are the Shuttle light-weight, nominal-aim-point set
-#: (GLS-SSV i-loads, see shared/reference/approach-and-landing.md §3). Bounds are the geometric box
-#: of DESIGN.md narrowed around nominal where the full box has no circle-exponential junction
+#: (GLS-SSV ``SimpleGPCSystem.cpp`` i-loads, docs/sources.md). Bounds are the project's geometric
+#: box narrowed around nominal where the full box has no circle-exponential junction
 #: (r_flare, sigma, h_cloop, gamma_shallow, x_aim) or exceeds speedbrake authority (qbar, gamma_steep);
 #: docs/alip.md gives the measured feasible share of the box.
 ILOAD_SPECS: tuple[ILoadSpec, ...] = (

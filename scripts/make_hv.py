@@ -4,10 +4,10 @@ Run ``python scripts/make_hv.py`` to rewrite ``aircraft/hv/hv.xml`` from the tem
 ``aircraft/hv/hv.xml.in``. A build tool (``aircraft/`` holds data only): nothing imports it at
 run time.
 
-Sources (tags as in ``/work/shared/reference/vehicle-data.md``): S1 JSBSim Shuttle.xml,
+Sources (tags as in ``docs/vehicle-data.md`` §0, where the raw numbers are tabulated): S1 JSBSim Shuttle.xml,
 S2/S3 FlightGear SpaceShuttle, S4 Space Shuttle Ultra ADDB-style tables (``SSU_Aero.csv`` etc.),
 S5 Sokolov thesis, S7 NASA Shuttle Reference Manual.  The raw numbers below are those of the
-reference note; the smoothing (least-squares polynomials in alpha, Mach interpolation) is ours.
+data sheet; the smoothing (least-squares polynomials in alpha, Mach interpolation) is ours.
 """
 
 from __future__ import annotations
