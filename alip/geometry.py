@@ -68,8 +68,12 @@ class Geometry:
         Where the path passes h_gear.
     x_final_flare_ft : float
         Where the path passes h_final_flare (start of the final flare).
-    pullup_slope_deg : float
-        Flight-path angle at the junction (negative).
+    x_zero_ft : float
+        Steep glide-slope aim point.
+    h_flare_ft, h_gear_ft, h_final_flare_ft : float
+        Pre-flare, gear-deploy and final-flare heights (the i-loads).
+    junction_slope_deg : float
+        Flight-path angle at the circle-exponential junction, deg (negative).
     """
 
     tan_steep: float
