@@ -4,6 +4,11 @@ One row per record in ``seq`` order; columns ``seq, key, run_id, iteration, sour
 reason, wall_s``, then ``x.<input name>`` and ``y.<output name>`` (names from the run's
 fingerprint, else ``x0, x1, ...``/``o0, o1, ...``). Files are written atomically: a temporary
 sibling is renamed over the target only when complete.
+
+Example
+-------
+>>> from sbo.export import export_csv  # doctest: +SKIP
+>>> export_csv(store, "runs/demo/evaluations.csv")  # doctest: +SKIP
 """
 
 from __future__ import annotations
@@ -15,7 +20,8 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
-from sbo.store import Store, StoreError, _os_message
+from sbo.store import Store
+from sbo.store_errors import StoreError, os_message
 
 __all__ = ["export_csv", "export_parquet"]
 
@@ -118,7 +124,7 @@ def _atomic_file(path: Path, mode: str, **kwargs: Any) -> Iterator[Any]:
     except OSError as exc:
         with contextlib.suppress(OSError):
             tmp.unlink()
-        raise StoreError(f"cannot write {path}: {_os_message(exc)}") from exc
+        raise StoreError(f"cannot write {path}: {os_message(exc)}") from exc
     except BaseException:
         with contextlib.suppress(OSError):
             tmp.unlink()

@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+import json
 from collections.abc import Mapping, Sequence
 from typing import Any
 
-__all__ = ["fingerprint_diff", "fingerprint_of"]
+from sbo.store_errors import StoreError
+
+__all__ = ["canonical_json", "fingerprint_diff", "fingerprint_of", "jsonable"]
 
 
 def fingerprint_of(problem: Any, **extra: Any) -> dict[str, Any]:
@@ -35,20 +38,36 @@ def fingerprint_of(problem: Any, **extra: Any) -> dict[str, Any]:
         "output_names": list(problem.output_names),
     }
     fp.update(extra)
-    return _jsonable(fp)
+    return jsonable(fp)
 
 
-def _jsonable(value: Any) -> Any:
+def jsonable(value: Any) -> Any:
     """Convert tuples, numpy arrays and scalars to plain JSON types (raises TypeError)."""
     if isinstance(value, Mapping):
-        return {str(k): _jsonable(v) for k, v in value.items()}
+        return {str(k): jsonable(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
-        return [_jsonable(v) for v in value]
+        return [jsonable(v) for v in value]
     if hasattr(value, "tolist") and callable(value.tolist):  # numpy array / scalar
-        return _jsonable(value.tolist())
+        return jsonable(value.tolist())
     if value is None or isinstance(value, (bool, int, float, str)):
         return value
     raise TypeError(f"not JSON-serialisable: {value!r} ({type(value).__name__})")
+
+
+def canonical_json(value: Any, what: str) -> str:
+    """Canonical JSON text of a fingerprint or metadata value (sorted keys, compact, no NaN).
+
+    Two fingerprints are the same configuration when their canonical texts are equal.
+
+    Raises
+    ------
+    StoreError
+        ``value`` (called ``what`` in the message) is not JSON-serialisable or not finite.
+    """
+    try:
+        return json.dumps(jsonable(value), sort_keys=True, allow_nan=False, separators=(",", ":"))
+    except (TypeError, ValueError) as exc:
+        raise StoreError(f"{what} must be JSON-serialisable and finite: {exc}") from exc
 
 
 def _diff(stored: Any, given: Any, path: str, out: list[str], labels: Sequence[str]) -> None:
@@ -78,5 +97,5 @@ def _diff(stored: Any, given: Any, path: str, out: list[str], labels: Sequence[s
 def fingerprint_diff(stored: Mapping[str, Any], given: Mapping[str, Any]) -> list[str]:
     """Human-readable differences between two fingerprints (empty when equal)."""
     out: list[str] = []
-    _diff(_jsonable(stored), _jsonable(given), "", out, ())
+    _diff(jsonable(stored), jsonable(given), "", out, ())
     return out

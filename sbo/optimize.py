@@ -169,6 +169,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"{prog}: error: {exc}", file=sys.stderr)
         return 2
 
+    from sbo import export
     from sbo.loop import Loop
     from sbo.report import write_report
     from sbo.store import StoreError
@@ -194,9 +195,9 @@ def main(argv: Sequence[str] | None = None) -> int:
                 return 130
             out = plan.out_dir
             result.save_json(out / "results.json")
-            store.export_csv(out / "evaluations.csv")
+            export.export_csv(store, out / "evaluations.csv")
             if importlib.util.find_spec("pyarrow") is not None:  # optional extra
-                store.export_parquet(out / "evaluations.parquet")
+                export.export_parquet(store, out / "evaluations.parquet")
             report = write_report(result, out, title=f"SBO run: {plan.run.problem}")
     except (StoreError, OSError) as exc:  # e.g. disk full mid-run: what is stored is kept
         first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__

@@ -8,12 +8,10 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
+from sbo.keys import SOURCES
 from sbo.problem import STATUSES, Outcome
 
-__all__ = ["SOURCES", "EvaluationRecord"]
-
-#: Where an evaluation came from.
-SOURCES: tuple[str, ...] = ("initial", "surrogate", "baseline")
+__all__ = ["COLUMNS", "SOURCES", "EvaluationRecord", "row_to_record"]
 
 
 def _float_tuple(name: str, values: Any) -> tuple[float, ...]:
@@ -31,13 +29,14 @@ class EvaluationRecord:
     ----------
     key : str
         Unique within a run, e.g. ``"initial/000017"``, ``"iter/000005"``,
-        ``"baseline/<method>/000003"``. Deterministic keys make resume idempotent.
+        ``"baseline/<method>/000003"`` (the scheme is :mod:`sbo.keys`). Deterministic keys make
+        resume idempotent.
     run_id : str
         Run this record belongs to.
     iteration : int
         Loop iteration (-1 for the initial design).
     source : str
-        One of :data:`SOURCES`.
+        One of :data:`sbo.keys.SOURCES`.
     seed : int
         Seed of the run (or of the baseline repetition).
     inputs : tuple of float, shape (d,)
@@ -129,10 +128,12 @@ class EvaluationRecord:
         )
 
 
-_COLUMNS = "key, run_id, iteration, source, seed, inputs, outputs, status, reason, wall_s, seq"
+#: columns of the ``evaluations`` table that make a record, in :func:`row_to_record` order
+COLUMNS = "key, run_id, iteration, source, seed, inputs, outputs, status, reason, wall_s, seq"
 
 
-def _row_to_record(row: tuple) -> EvaluationRecord:
+def row_to_record(row: tuple) -> EvaluationRecord:
+    """The record of one ``SELECT {COLUMNS} FROM evaluations`` row (inputs/outputs as JSON)."""
     key, run_id, iteration, source, seed, inputs, outputs, status, reason, wall_s, seq = row
     return EvaluationRecord(
         key=key,

@@ -16,6 +16,15 @@ or another process, gets :class:`StoreLockedError` saying who holds it. The kern
 lock when the holder dies, so a run left by ``kill -9`` resumes without manual cleanup. Different
 runs may share one store file at the same time (SQLite serialises their writes).
 
+``Store(MEMORY)`` (``":memory:"``) is the same store in a private in-memory SQLite database: same
+interface and semantics (keys, ``seq``, JSON metadata, fingerprint checks), but no file, no lock
+and nothing kept after it is closed. :class:`sbo.Loop` uses one when it is given no store.
+
+Layout: the exceptions are in :mod:`sbo.store_errors`, the SQLite file layout, connection and
+transactions in :mod:`sbo._sqlite`, the ``runs`` table in :mod:`sbo._runs`, the run lock in
+:mod:`sbo._locking`, the record type in :mod:`sbo.records`, CSV/Parquet export in
+:mod:`sbo.export`.
+
 Example
 -------
 >>> with Store("runs/demo/store.sqlite", run_id="seed0", fingerprint=fp) as store:  # doctest: +SKIP
@@ -26,11 +35,9 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
-import errno
 import hashlib
 import json
 import os
-import shutil
 import sqlite3
 import threading
 import time
@@ -38,12 +45,22 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
-from sbo import _locking
-from sbo._sqlite import APPLICATION_ID, SCHEMA, SCHEMA_VERSION, sqlite_message
-from sbo.fingerprint import _jsonable, fingerprint_diff, fingerprint_of
-from sbo.records import _COLUMNS, SOURCES, EvaluationRecord, _row_to_record
+from sbo import _locking, _sqlite
+from sbo._runs import open_run
+from sbo.fingerprint import canonical_json, fingerprint_diff, fingerprint_of
+from sbo.keys import SOURCES
+from sbo.records import COLUMNS, EvaluationRecord, row_to_record
+from sbo.store_errors import (
+    DuplicateKeyError,
+    IncompatibleStoreError,
+    StoreError,
+    StoreLockedError,
+    os_message,
+    sqlite_message,
+)
 
 __all__ = [
+    "MEMORY",
     "SOURCES",
     "DuplicateKeyError",
     "EvaluationRecord",
@@ -51,44 +68,14 @@ __all__ = [
     "Store",
     "StoreError",
     "StoreLockedError",
+    "fingerprint_diff",
     "fingerprint_of",
 ]
 
+#: path of an in-memory store (``Store(MEMORY)``): same interface, nothing kept on disk
+MEMORY = _sqlite.MEMORY
 
 _DEFAULT_MIN_FREE = 16 * 2**20
-
-
-class StoreError(Exception):
-    """The store cannot be opened, read or written (message says why and where)."""
-
-
-class StoreLockedError(StoreError):
-    """Another :class:`Store` object (in this or another process) holds the run."""
-
-
-class IncompatibleStoreError(StoreError):
-    """The run exists with a different fingerprint (message lists the differences)."""
-
-
-class DuplicateKeyError(StoreError):
-    """An evaluation with this key is already stored in the run."""
-
-
-# --------------------------------------------------------------------------------------------
-# helpers
-# --------------------------------------------------------------------------------------------
-
-
-def _dumps(value: Any, what: str) -> str:
-    try:
-        return json.dumps(_jsonable(value), sort_keys=True, allow_nan=False, separators=(",", ":"))
-    except (TypeError, ValueError) as exc:
-        raise StoreError(f"{what} must be JSON-serialisable and finite: {exc}") from exc
-
-
-# --------------------------------------------------------------------------------------------
-# store
-# --------------------------------------------------------------------------------------------
 
 
 class Store:
@@ -98,6 +85,7 @@ class Store:
     ----------
     path : str or Path
         SQLite file; created (with its directory) when missing and ``create`` is true.
+        :data:`MEMORY` (``":memory:"``): a private in-memory store (no file, no lock).
     run_id : str
         Run inside the file.
     fingerprint : dict, optional
@@ -138,45 +126,21 @@ class Store:
             raise StoreError(f"run_id must be a non-empty string, got {run_id!r}")
         self.path = Path(path)
         self.run_id = run_id
+        self.in_memory = str(path) == MEMORY
         self._mutex = threading.RLock()
         self._conn: sqlite3.Connection | None = None
         self._lock_fd: int | None = None
-        fp_text = None if fingerprint is None else _dumps(fingerprint, "fingerprint")
+        fp_text = None if fingerprint is None else canonical_json(fingerprint, "fingerprint")
         try:
-            self._preflight(create, min_free_bytes)
-            self._acquire_lock()
+            if not self.in_memory:  # a private in-memory database needs no file, space or lock
+                _sqlite.check_location(self.path, create=create, min_free_bytes=min_free_bytes)
+                self._acquire_lock()
             self._open(create, busy_timeout_s, fp_text, overwrite)
         except BaseException:
             self._release()
             raise
 
     # ----------------------------------------------------------------------------- opening
-
-    def _preflight(self, create: bool, min_free_bytes: int) -> None:
-        exists = self.path.exists()
-        if not exists and not create:
-            raise StoreError(f"no store at {self.path} (nothing to resume)")
-        if self.path.is_dir():
-            raise StoreError(f"store path {self.path} is a directory, expected a file")
-        directory = self.path.parent
-        if not exists:
-            try:
-                directory.mkdir(parents=True, exist_ok=True)
-            except OSError as exc:
-                raise StoreError(f"cannot create store directory {directory}: {exc}") from exc
-        if not os.access(directory, os.W_OK | os.X_OK):
-            raise StoreError(f"store directory {directory} is not writable")
-        if exists and not os.access(self.path, os.R_OK | os.W_OK):
-            raise StoreError(f"store file {self.path} is not readable and writable")
-        try:
-            free = shutil.disk_usage(directory).free
-        except OSError as exc:
-            raise StoreError(f"cannot query free space of {directory}: {exc}") from exc
-        if free < min_free_bytes:
-            raise StoreError(
-                f"disk full: only {free / 2**20:.1f} MiB free in {directory}, the store needs at "
-                f"least {min_free_bytes / 2**20:.1f} MiB (free space or choose another --out/--store)"
-            )
 
     def _acquire_lock(self) -> None:
         lock = _locking.lock_path(self.path, self.run_id)
@@ -198,105 +162,27 @@ class Store:
         try:
             _locking.write_holder(fd)
         except OSError as exc:
-            raise StoreError(f"cannot write lock file {lock}: {_os_message(exc)}") from exc
+            raise StoreError(f"cannot write lock file {lock}: {os_message(exc)}") from exc
 
     def _open(
         self, create: bool, busy_timeout_s: float, fp_text: str | None, overwrite: bool
     ) -> None:
         try:
-            conn = sqlite3.connect(
-                str(self.path),
-                timeout=busy_timeout_s,
-                isolation_level=None,
-                check_same_thread=False,
-            )
+            self._conn = _sqlite.connect(MEMORY if self.in_memory else self.path, busy_timeout_s)
         except sqlite3.Error as exc:
             raise StoreError(f"cannot open store {self.path}: {sqlite_message(exc)}") from exc
-        self._conn = conn
         try:
-            app_id = conn.execute("PRAGMA application_id").fetchone()[0]
-            tables = conn.execute("SELECT count(*) FROM sqlite_master").fetchone()[0]
-            if tables and app_id != APPLICATION_ID:
-                raise StoreError(f"{self.path} is an SQLite file but not an sbo store")
-            mode = conn.execute("PRAGMA journal_mode=WAL").fetchone()[0]
-            if str(mode).lower() != "wal":
-                raise StoreError(f"cannot switch {self.path} to WAL journal mode (got {mode!r})")
-            conn.execute("PRAGMA synchronous=FULL")
-            conn.execute("PRAGMA foreign_keys=ON")
+            new = _sqlite.configure(self._conn, self.path, in_memory=self.in_memory)
             with self._transaction() as cur:
-                if not tables:
-                    cur.execute(f"PRAGMA application_id={APPLICATION_ID}")
-                    cur.execute(f"PRAGMA user_version={SCHEMA_VERSION}")
-                for stmt in filter(str.strip, SCHEMA.split(";")):
-                    cur.execute(stmt)
-                version = cur.execute("PRAGMA user_version").fetchone()[0]
-                if version != SCHEMA_VERSION:
-                    raise StoreError(
-                        f"store {self.path} has schema version {version}, this sbo reads "
-                        f"version {SCHEMA_VERSION}"
-                    )
-                row = cur.execute(
-                    "SELECT fingerprint FROM runs WHERE run_id=?", (self.run_id,)
-                ).fetchone()
-                if row is not None and overwrite:
-                    for table in ("evaluations", "meta", "runs"):
-                        cur.execute(f"DELETE FROM {table} WHERE run_id=?", (self.run_id,))
-                    row = None
-                    create = True
-                now = time.time()
-                if row is None:
-                    if not create:
-                        runs = [r[0] for r in cur.execute("SELECT run_id FROM runs ORDER BY 1")]
-                        raise StoreError(
-                            f"store {self.path} has no run {self.run_id!r} to resume "
-                            f"(runs: {', '.join(map(repr, runs)) or 'none'})"
-                        )
-                    cur.execute(
-                        "INSERT INTO runs(run_id, fingerprint, created_utc, opened_utc) "
-                        "VALUES (?, ?, ?, ?)",
-                        (self.run_id, fp_text, now, now),
-                    )
-                else:
-                    stored = row[0]
-                    if fp_text is not None and stored is not None and stored != fp_text:
-                        diffs = fingerprint_diff(json.loads(stored), json.loads(fp_text))
-                        if diffs:  # one line: CLIs often print only the first line
-                            shown = "; ".join(diffs[:12])
-                            more = f"; ... and {len(diffs) - 12} more" if len(diffs) > 12 else ""
-                            raise IncompatibleStoreError(
-                                f"run {self.run_id!r} in {self.path} was made with a different "
-                                f"configuration: {shown}{more} (use a new --store or run id, or "
-                                f"the original configuration)"
-                            )
-                    if stored is None and fp_text is not None:
-                        cur.execute(
-                            "UPDATE runs SET fingerprint=? WHERE run_id=?", (fp_text, self.run_id)
-                        )
-                    cur.execute("UPDATE runs SET opened_utc=? WHERE run_id=?", (now, self.run_id))
+                _sqlite.create_schema(cur, self.path, new=new)
+                open_run(cur, self.path, self.run_id, fp_text, create=create, overwrite=overwrite)
         except sqlite3.Error as exc:
             raise StoreError(f"cannot open store {self.path}: {sqlite_message(exc)}") from exc
 
     @contextlib.contextmanager
     def _transaction(self) -> Iterator[sqlite3.Cursor]:
-        conn = self._require()
-        with self._mutex:
-            cur = conn.cursor()
-            cur.execute("BEGIN IMMEDIATE")
-            try:
-                yield cur
-            except BaseException:
-                with contextlib.suppress(sqlite3.Error):
-                    cur.execute("ROLLBACK")
-                raise
-            else:
-                try:
-                    cur.execute("COMMIT")
-                except BaseException:
-                    with contextlib.suppress(sqlite3.Error):
-                        cur.execute("ROLLBACK")
-                    raise
-            finally:
-                cur.close()
+        with _sqlite.transaction(self._require(), self._mutex) as cur:
+            yield cur
 
     def _require(self) -> sqlite3.Connection:
         if self._conn is None:
@@ -313,7 +199,7 @@ class Store:
 
     def put_meta(self, key: str, value: Any) -> None:
         """Store a JSON-serialisable ``value`` under ``key`` for this run (overwrites)."""
-        text = _dumps(value, f"metadata {key!r}")
+        text = canonical_json(value, f"metadata {key!r}")
         self._write(
             "INSERT INTO meta(run_id, key, value) VALUES (?, ?, ?) "
             "ON CONFLICT(run_id, key) DO UPDATE SET value=excluded.value",
@@ -388,16 +274,16 @@ class Store:
     def get(self, key: str) -> EvaluationRecord | None:
         """The record stored under ``key`` in this run, or None."""
         rows = self._query(
-            f"SELECT {_COLUMNS} FROM evaluations WHERE run_id=? AND key=?", (self.run_id, key)
+            f"SELECT {COLUMNS} FROM evaluations WHERE run_id=? AND key=?", (self.run_id, key)
         )
-        return _row_to_record(rows[0]) if rows else None
+        return row_to_record(rows[0]) if rows else None
 
     def records(self) -> list[EvaluationRecord]:
         """All records of this run in ``seq`` (insertion) order."""
         rows = self._query(
-            f"SELECT {_COLUMNS} FROM evaluations WHERE run_id=? ORDER BY seq", (self.run_id,)
+            f"SELECT {COLUMNS} FROM evaluations WHERE run_id=? ORDER BY seq", (self.run_id,)
         )
-        return [_row_to_record(r) for r in rows]
+        return [row_to_record(r) for r in rows]
 
     def __len__(self) -> int:
         return int(
@@ -434,26 +320,6 @@ class Store:
                 ).encode()
             )
         return h.hexdigest()
-
-    # ----------------------------------------------------------------------------- export
-
-    def export_csv(self, path: str | os.PathLike[str]) -> None:
-        """Write this run as CSV (one row per record; floats round-trip exactly). Atomic.
-
-        See :func:`sbo.export.export_csv`.
-        """
-        from sbo.export import export_csv
-
-        export_csv(self, path)
-
-    def export_parquet(self, path: str | os.PathLike[str]) -> None:
-        """Write this run as Parquet. Needs the optional dependency ``pyarrow``. Atomic.
-
-        See :func:`sbo.export.export_parquet`.
-        """
-        from sbo.export import export_parquet
-
-        export_parquet(self, path)
 
     # ----------------------------------------------------------------------------- plumbing
 
@@ -504,11 +370,3 @@ class Store:
     def __repr__(self) -> str:
         state = "closed" if self.closed else "open"
         return f"Store({str(self.path)!r}, run_id={self.run_id!r}, {state})"
-
-
-def _os_message(exc: OSError) -> str:
-    if exc.errno in (errno.ENOSPC, errno.EDQUOT, errno.EFBIG):
-        return f"disk full ({exc.strerror})"
-    if exc.errno in (errno.EROFS, errno.EACCES, errno.EPERM):
-        return f"not writable ({exc.strerror})"
-    return str(exc)

@@ -17,8 +17,11 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from sbo.export import export_csv, export_parquet
+from sbo.keys import initial_key
 from sbo.problem import Outcome
 from sbo.store import (
+    MEMORY,
     DuplicateKeyError,
     EvaluationRecord,
     IncompatibleStoreError,
@@ -38,7 +41,7 @@ FP = {
 
 def rec(i: int, run_id: str = "default", **kw) -> EvaluationRecord:
     base = dict(
-        key=f"initial/{i:06d}",
+        key=initial_key(i),
         run_id=run_id,
         iteration=-1,
         source="initial",
@@ -146,6 +149,34 @@ def test_closed_store_raises_store_error(tmp_path):
     store.close()
     with pytest.raises(StoreError, match="closed"):
         store.records()
+
+
+# ------------------------------------------------------------------------------------- memory
+
+
+def test_memory_store_has_the_file_store_semantics(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # a memory store must leave no file (database, WAL, lock) behind
+    with Store(tmp_path / "f.sqlite", fingerprint=FP) as f, Store(MEMORY, fingerprint=FP) as m:
+        assert m.in_memory and not f.in_memory
+        for s in (f, m):
+            s.add(rec(1))
+            s.add(rec(0, outputs=None, status="crashed", reason="boom"))
+            s.put_meta("state", {"best": [1.0, 2.5], "t": (1, 2)})
+            with pytest.raises(DuplicateKeyError, match="initial/000001"):
+                s.add(rec(1))
+            with pytest.raises(StoreError, match="JSON-serialisable and finite"):
+                s.put_meta("bad", float("nan"))
+        assert m.records() == f.records() and [r.seq for r in m.records()] == [0, 1]
+        assert m.get_meta("state") == f.get_meta("state") == {"best": [1.0, 2.5], "t": [1, 2]}
+        assert m.fingerprint == f.fingerprint == FP and m.digest() == f.digest()
+        assert len(m) == 2 and initial_key(0) in m and m.runs() == ["default"]
+        assert os.listdir(tmp_path) != [] and not [p for p in os.listdir(tmp_path) if "memory" in p]
+    with Store(MEMORY) as a, Store(MEMORY) as b:  # private: two memory stores share nothing
+        a.add(rec(0))
+        assert len(a) == 1 and len(b) == 0
+    m.close()
+    with pytest.raises(StoreError, match="closed"):
+        m.records()
 
 
 # ------------------------------------------------------------------------------------- locking
@@ -419,7 +450,7 @@ def test_export_csv_roundtrips_floats(tmp_path):
         for i in range(3):
             store.add(rec(i))
         store.add(rec(3, outputs=None, status="infeasible", reason="no junction, h_flare"))
-        store.export_csv(tmp_path / "e.csv")
+        export_csv(store, tmp_path / "e.csv")
         recs = store.records()
     with open(tmp_path / "e.csv", newline="") as fh:
         rows = list(csv.DictReader(fh))
@@ -438,10 +469,10 @@ def test_export_parquet_optional(tmp_path):
             import pyarrow  # noqa: F401
         except ImportError:
             with pytest.raises(StoreError, match="pip install pyarrow"):
-                store.export_parquet(tmp_path / "e.parquet")
+                export_parquet(store, tmp_path / "e.parquet")
             assert not (tmp_path / "e.parquet").exists()
         else:  # pragma: no cover - depends on the environment
-            store.export_parquet(tmp_path / "e.parquet")
+            export_parquet(store, tmp_path / "e.parquet")
             assert (tmp_path / "e.parquet").stat().st_size > 0
 
 
