@@ -288,7 +288,7 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
 
 def run_study(args: argparse.Namespace, argv: list[str] | None) -> dict[str, Any]:
     """Run every seed (initial design, ours, baselines) and return the results mapping."""
-    from sbo.evaluator import make_evaluator
+    from sbo.evaluators import make_evaluator
 
     problem = build_problem(args.problem)
     objective = problem.default_objective()

@@ -49,7 +49,7 @@ def overhead(n_points: int, reps: int, hyper=None) -> dict[str, float]:
 
 
 def throughput(problem, workers: int, n_tasks: int) -> float:
-    from sbo.evaluator import Task, make_evaluator
+    from sbo.evaluators import Task, make_evaluator
     from sbo.search import sobol
 
     X = sobol(n_tasks, problem.bounds, 1)

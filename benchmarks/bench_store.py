@@ -20,7 +20,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from sbo.evaluator import ProcessEvaluator, SerialEvaluator, Task
+from sbo.evaluators import ProcessEvaluator, SerialEvaluator, Task
 from sbo.problems import Quadratic
 from sbo.store import EvaluationRecord, Store
 

@@ -6,8 +6,13 @@ from their modules on first use, so ``import sbo`` neither imports torch nor set
 
 from __future__ import annotations
 
-from sbo._lazy import lazy_exports
+import importlib
+from typing import Any
 
+#: public name -> module defining it. Resolved on first attribute access (PEP 562) purely for
+#: import cost: the surrogate, search and loop modules import torch, which ``import sbo`` (and
+#: every worker process, CLI ``--help``, ...) should not pay for. There are no import cycles to
+#: hide here: every module below imports only modules beneath it, never :mod:`sbo` itself.
 _EXPORTS: dict[str, str] = {
     "STATUSES": "sbo.problem",
     "Outcome": "sbo.problem",
@@ -17,8 +22,8 @@ _EXPORTS: dict[str, str] = {
     "InputSearch": "sbo.search",
     "Store": "sbo.store",
     "EvaluationRecord": "sbo.store",
-    "Evaluator": "sbo.evaluator",
-    "make_evaluator": "sbo.evaluator",
+    "Evaluator": "sbo.evaluators",
+    "make_evaluator": "sbo.evaluators",
     "Loop": "sbo.loop",
     "LoopConfig": "sbo.config",
     "Result": "sbo.result",
@@ -30,4 +35,12 @@ _EXPORTS: dict[str, str] = {
 __all__ = sorted(_EXPORTS)
 
 
-__getattr__, __dir__ = lazy_exports(globals(), _EXPORTS)
+def __getattr__(name: str) -> Any:
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module 'sbo' has no attribute {name!r}")
+    return getattr(importlib.import_module(module), name)
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_EXPORTS))

@@ -61,7 +61,7 @@ def derive_seed(seed: int, iteration: int, purpose: str) -> int:
 
 
 def _task(key: str, x: Iterable[float]):
-    from sbo.evaluator import Task
+    from sbo.evaluators import Task
 
     return Task(key=key, x=tuple(float(v) for v in x))
 
@@ -288,7 +288,7 @@ class Loop:
         """The evaluations to run next (empty once stopped).
 
         Returns the nominal and every missing initial-design point as one batch, then one
-        :class:`~sbo.evaluator.Task` per iteration. Asking again before telling returns the same
+        :class:`~sbo.evaluators.Task` per iteration. Asking again before telling returns the same
         tasks.
         """
         if self._stop_reason is not None:
@@ -363,7 +363,7 @@ class Loop:
 
         own = self.evaluator is None
         if own:
-            from sbo.evaluator import make_evaluator
+            from sbo.evaluators import make_evaluator
 
             self.evaluator = make_evaluator()
         n0 = self.config.n_initial + 1

@@ -148,7 +148,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             raise ConfigError(
                 f"stop.tolerances name unknown outputs {unknown}; known: {problem.output_names}"
             )
-        from sbo.evaluator import EvaluatorError, make_evaluator
+        from sbo.evaluators import EvaluatorError, make_evaluator
 
         try:
             evaluator = make_evaluator(

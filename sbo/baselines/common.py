@@ -198,7 +198,7 @@ def run_baseline(
     list of EvaluationRecord
         The method's ``budget`` records, in iteration order.
     """
-    from sbo.evaluator import SerialEvaluator, Task
+    from sbo.evaluators import SerialEvaluator, Task
 
     records = list(records)
     bounds = np.asarray(problem.bounds, dtype=float)

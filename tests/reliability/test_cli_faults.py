@@ -74,7 +74,7 @@ def test_surrogate_never_trains_on_nan(tmp_path, monkeypatch, policy):
     import faults
 
     from sbo.cli import parse
-    from sbo.evaluator import make_evaluator
+    from sbo.evaluators import make_evaluator
     from sbo.loop import Loop
     from sbo.store import Store
 
@@ -146,7 +146,7 @@ def test_worker_sigkill_during_a_run_is_retried_and_run_completes(tmp_path):
         env=env(SBO_CALL_LOG=str(log), SBO_TEST_DELAY="0.3"),
     )
     try:
-        _kill_worker_mid_evaluation(proc, log, "_worker_main", after_started=4)
+        _kill_worker_mid_evaluation(proc, log, "sbo.evaluators.worker", after_started=4)
         _, stderr = proc.communicate(timeout=300)
     finally:
         proc.kill()

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from scipy.stats import qmc
 
-from sbo.evaluator import ProcessEvaluator, SerialEvaluator, Task
+from sbo.evaluators import ProcessEvaluator, SerialEvaluator, Task
 from sbo.store import EvaluationRecord, Store, fingerprint_of
 
 pytestmark = pytest.mark.timeout(600)

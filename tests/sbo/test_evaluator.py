@@ -18,7 +18,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "reliability"))
 import faults  # noqa: E402
 from faults import Faulty, Sphere, Unpicklable  # noqa: E402
 
-from sbo.evaluator import (  # noqa: E402
+from sbo.evaluators import (  # noqa: E402
     EvaluatorError,
     ProcessEvaluator,
     SerialEvaluator,
@@ -185,7 +185,7 @@ def test_problem_defined_in_main_script_is_a_clear_error():
     proc = _run_child(
         """
         import numpy as np
-        from sbo.evaluator import EvaluatorError, ProcessEvaluator, Task
+        from sbo.evaluators import EvaluatorError, ProcessEvaluator, Task
         from sbo.problem import Outcome
         class Local:
             input_names, output_names, bounds = ("a",), ("y",), np.array([[0.0, 1.0]])
@@ -234,7 +234,7 @@ def test_workers_exit_when_the_parent_is_killed():
     proc = _run_child(
         """
         from faults import Faulty
-        from sbo.evaluator import ProcessEvaluator, Task
+        from sbo.evaluators import ProcessEvaluator, Task
         pool = ProcessEvaluator(2, timeout_s=600)
         gen = pool.run(Faulty(((0.5, "hang"), (0.6, "hang"))), [Task("a", (0.5, 0)), Task("b", (0.6, 0))])
         import threading, time
@@ -262,7 +262,7 @@ def test_simulation_prints_do_not_pollute_stdout():
     proc = _run_child(
         """
         from faults import Faulty
-        from sbo.evaluator import ProcessEvaluator, Task
+        from sbo.evaluators import ProcessEvaluator, Task
         with ProcessEvaluator(1, timeout_s=60) as pool:
             out = list(pool.run(Faulty(((0.5, "print"),)), [Task("a", (0.5, 0.1))]))
         print("STATUS", out[0][1].status)

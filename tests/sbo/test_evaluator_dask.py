@@ -1,10 +1,14 @@
-"""Dask backend: same outcomes as serial, faults, a lost worker, timeouts."""
+"""Dask backend: same outcomes as serial, faults, a lost worker, timeouts, and an external
+scheduler reached over TCP (``--dask tcp://...``)."""
 
 from __future__ import annotations
 
 import os
 import signal
+import socket
+import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -13,9 +17,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "reliability"))
 
 from faults import Faulty, Sphere  # noqa: E402
 
-from sbo.evaluator import DaskEvaluator, SerialEvaluator, Task, make_evaluator  # noqa: E402
+from sbo.evaluators import DaskEvaluator, SerialEvaluator, Task, make_evaluator  # noqa: E402
 
-pytest.importorskip("distributed")
 pytestmark = pytest.mark.timeout(240)
 
 TASKS = [Task(f"t/{i:03d}", (round(0.05 + 0.1 * i, 6), 0.37)) for i in range(8)]
@@ -53,8 +56,6 @@ def test_dask_worker_lost_mid_evaluation_is_retried(dask_ev):
     client = dask_ev.client
     pids = client.run(os.getpid)
     gen = dask_ev.run(Sphere(sleep_s=1.5), TASKS[:4])
-    import time
-
     time.sleep(1.0)  # both workers busy
     os.kill(next(iter(pids.values())), signal.SIGKILL)
     out = dict(gen)
@@ -72,3 +73,93 @@ def test_dask_worker_dying_every_time_is_stored_as_error(dask_ev, tmp_path):
     assert out["t/000"][1] == "error"
     assert "Dask worker process died while evaluating, also on the retry" in out["t/000"][2]
     assert out["t/001"][1] == out["t/002"][1] == "ok"
+
+
+# ------------------------------------------------------------------------------------------
+# an external scheduler and worker, each its own process (what ``--dask tcp://...`` talks to)
+# ------------------------------------------------------------------------------------------
+
+ROOT = Path(__file__).resolve().parents[2]
+DASK_CLI = str(Path(sys.executable).with_name("dask"))
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _wait_for_port(port: int, proc: subprocess.Popen, timeout_s: float) -> None:
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        assert proc.poll() is None, f"dask scheduler exited with code {proc.returncode}"
+        with socket.socket() as s:
+            if s.connect_ex(("127.0.0.1", port)) == 0:
+                return
+        time.sleep(0.1)
+    raise TimeoutError(f"dask scheduler not listening on port {port} after {timeout_s} s")
+
+
+def _stop(proc: subprocess.Popen) -> None:
+    if proc.poll() is None:
+        proc.terminate()
+        try:
+            proc.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait(timeout=10)
+
+
+@pytest.fixture
+def tcp_scheduler():
+    """Address of a ``dask scheduler`` process with one ``dask worker`` process attached."""
+    port = _free_port()
+    address = f"tcp://127.0.0.1:{port}"
+    env = {
+        **os.environ,
+        "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]),
+    }
+    quiet = {"stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL, "cwd": ROOT, "env": env}
+    scheduler = subprocess.Popen(
+        [
+            DASK_CLI,
+            "scheduler",
+            "--host",
+            "127.0.0.1",
+            "--port",
+            str(port),
+            "--dashboard-address",
+            ":0",
+            "--no-show",
+        ],
+        **quiet,
+    )
+    worker = None
+    try:
+        _wait_for_port(port, scheduler, 30)
+        worker = subprocess.Popen(
+            [DASK_CLI, "worker", address, "--nworkers", "1", "--nthreads", "1", "--no-dashboard"],
+            **quiet,
+        )
+        yield address
+    finally:
+        if worker is not None:
+            _stop(worker)
+        _stop(scheduler)
+
+
+@pytest.mark.timeout(60)
+def test_external_tcp_scheduler_matches_serial(tcp_scheduler):
+    from sbo.problems import Quadratic
+
+    problem = Quadratic()
+    tasks = [Task(f"q/{i}", (-0.9 + 0.45 * i, 0.3 - 0.2 * i)) for i in range(5)]
+    ev = make_evaluator(dask=tcp_scheduler)
+    try:
+        assert isinstance(ev, DaskEvaluator) and ev.address == tcp_scheduler
+        ev.client.wait_for_workers(1, timeout=30)
+        got = strip(ev.run(problem, tasks))
+    finally:
+        ev.close()
+    assert got == strip(SerialEvaluator().run(problem, tasks))
+    assert {status for _, status, _ in got.values()} == {"ok"}

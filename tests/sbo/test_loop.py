@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from sbo.config import LoopConfig, SearchConfig, StopConfig, TrainConfig, TuningConfig
-from sbo.evaluator import SerialEvaluator, Task
+from sbo.evaluators import SerialEvaluator, Task
 from sbo.loop import Loop, derive_seed, initial_key
 from sbo.problem import Outcome
 from sbo.problems import FailingRegion, LandingLike, NaNRegion, Quadratic
@@ -229,7 +229,7 @@ def test_objective_output_mismatch_rejected():
 
 
 def test_two_workers_same_decisions_as_serial():
-    from sbo.evaluator import make_evaluator
+    from sbo.evaluators import make_evaluator
 
     cfg = fast(n_initial=24, max_iterations=3)
     serial = run(Quadratic(), cfg).decisions()

@@ -16,7 +16,7 @@ sys.path.insert(0, str(REL))
 
 import faults  # noqa: E402
 
-from sbo.evaluator import ProcessEvaluator, SerialEvaluator, Task  # noqa: E402
+from sbo.evaluators import ProcessEvaluator, SerialEvaluator, Task  # noqa: E402
 from sbo.plugins import (  # noqa: E402
     CallableProblem,
     ProblemSpecError,

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from sbo.config import LoopConfig, SearchConfig, StopConfig, TuningConfig
-from sbo.evaluator import SerialEvaluator
+from sbo.evaluators import SerialEvaluator
 from sbo.loop import Loop
 from sbo.problems import LandingLike
 from sbo.search import sobol

@@ -1,8 +1,10 @@
 """Evaluation on a Dask cluster: :class:`DaskEvaluator`.
 
 Each Dask task unpickles the problem once per worker process (cached by its hash) and evaluates
-with :func:`~sbo._outcomes.evaluate_once`; with a timeout, the simulation runs in a killable child
-process of the Dask worker (a one-worker :class:`~sbo._pool.ProcessEvaluator`).
+with :func:`~sbo.evaluators.base.evaluate_once`; with a timeout, the simulation runs in a killable
+child process of the Dask worker (a one-worker :class:`~sbo.evaluators.pool.ProcessEvaluator`).
+
+Named ``dask_backend`` (not ``dask``) so that ``import dask`` always means the real package.
 """
 
 from __future__ import annotations
@@ -14,16 +16,19 @@ import uuid
 from collections.abc import Iterator, Sequence
 from typing import Any
 
-from sbo._outcomes import _exception_reason, _pack, _unpack, evaluate_once
-from sbo._pool import ProcessEvaluator
-from sbo.evaluator import (
+from sbo.evaluators.base import (
     EvaluatorError,
     Task,
-    _check_tasks,
-    _check_timeout,
-    _check_workers,
-    _pickle_problem,
+    check_tasks,
+    check_timeout,
+    check_workers,
+    evaluate_once,
+    exception_reason,
+    pack_outcome,
+    pickle_problem,
+    unpack_outcome,
 )
+from sbo.evaluators.pool import ProcessEvaluator
 from sbo.problem import Outcome, Problem
 
 __all__ = ["DaskEvaluator"]
@@ -39,20 +44,20 @@ def _dask_task(token: str, blob: bytes, x: tuple[float, ...], timeout_s: float |
         try:
             problem = pickle.loads(blob)
         except Exception as exc:
-            return _pack(
-                Outcome.failure("error", f"cannot load the problem: {_exception_reason(exc)}")
+            return pack_outcome(
+                Outcome.failure("error", f"cannot load the problem: {exception_reason(exc)}")
             )
         _DASK_PROBLEMS.clear()
         _DASK_PROBLEMS[token] = problem
     if timeout_s is None:
-        return _pack(evaluate_once(problem, x))
+        return pack_outcome(evaluate_once(problem, x))
     # a hung simulation cannot be interrupted inside the Dask worker: run it in a persistent
     # child process of this worker, which is killed and replaced on timeout
     pool = _DASK_POOL.get(timeout_s)
     if pool is None:
         pool = _DASK_POOL[timeout_s] = ProcessEvaluator(1, timeout_s)
     (_, out), *_ = list(pool.run(problem, [Task("dask", x)]))
-    return _pack(out)
+    return pack_outcome(out)
 
 
 class DaskEvaluator:
@@ -75,8 +80,8 @@ class DaskEvaluator:
             from distributed import Client, LocalCluster
         except ImportError as exc:  # pragma: no cover - dask is a dependency
             raise EvaluatorError(f"--dask needs dask.distributed: {exc}") from exc
-        self.workers = _check_workers(workers)
-        self.timeout_s = _check_timeout(timeout_s)
+        self.workers = check_workers(workers)
+        self.timeout_s = check_timeout(timeout_s)
         self.address = address
         self._cluster = None
         try:
@@ -105,8 +110,8 @@ class DaskEvaluator:
         return self._client
 
     def run(self, problem: Problem, tasks: Sequence[Task]) -> Iterator[tuple[Task, Outcome]]:
-        tasks = _check_tasks(tasks)
-        token, blob = _pickle_problem(problem)
+        tasks = check_tasks(tasks)
+        token, blob = pickle_problem(problem)
         return self._loop(token, blob, tasks)
 
     def _loop(self, token: str, blob: bytes, tasks: list[Task]) -> Iterator[tuple[Task, Outcome]]:
@@ -123,7 +128,7 @@ class DaskEvaluator:
             for fut in as_completed([f for _, f in futures.values()]):
                 task = futures[fut.key][0]
                 try:
-                    out = _unpack(fut.result())
+                    out = unpack_outcome(fut.result())
                 except Exception as exc:
                     out = Outcome.failure("error", _dask_failure(exc))
                 yield task, out

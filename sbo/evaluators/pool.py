@@ -1,4 +1,4 @@
-"""Persistent pool of worker processes: :class:`ProcessEvaluator` and the worker entry point.
+"""Persistent pool of worker processes: :class:`ProcessEvaluator`.
 
 Workers are started once (``python -c`` with a socket pair, not ``fork``), receive the pickled
 problem once per :meth:`ProcessEvaluator.run` call, then only ``(id, x)`` messages, so per-task
@@ -14,7 +14,6 @@ import contextlib
 import logging
 import math
 import os
-import pickle
 import signal
 import subprocess
 import sys
@@ -26,20 +25,21 @@ from collections.abc import Iterator, Sequence
 from multiprocessing.connection import Connection, wait
 from typing import Any
 
-from sbo._outcomes import _exception_reason, _pack, _unpack, evaluate_once
-from sbo.evaluator import (
+from sbo.evaluators.base import (
     EvaluatorError,
     Task,
-    _check_tasks,
-    _check_timeout,
-    _check_workers,
-    _pickle_problem,
+    check_tasks,
+    check_timeout,
+    check_workers,
+    pickle_problem,
+    unpack_outcome,
 )
 from sbo.problem import Outcome, Problem
 
 __all__ = ["ProcessEvaluator"]
 
-_LOG = logging.getLogger("sbo.evaluator")  # the logger name users configure
+#: the logger name users configure (the historical module name, kept for logging configs)
+_LOG = logging.getLogger("sbo.evaluator")
 _MAX_ATTEMPTS = 2  # first try + one retry after a worker death
 #: time a worker may take to start up and unpickle the problem before the timeout clock starts
 _START_GRACE_S = 120.0
@@ -73,7 +73,7 @@ class _Worker:
 
         parent, child = socket.socketpair()
         deathsig = int(threading.current_thread() is threading.main_thread())
-        code = f"from sbo._pool import _worker_main; _worker_main({child.fileno()}, {deathsig})"
+        code = f"from sbo.evaluators.worker import main; main({child.fileno()}, {deathsig})"
         try:
             self.proc = subprocess.Popen(
                 [sys.executable, "-c", code],
@@ -141,8 +141,8 @@ class ProcessEvaluator:
     """
 
     def __init__(self, workers: int = 1, timeout_s: float | None = None) -> None:
-        self.workers = _check_workers(workers)
-        self.timeout_s = _check_timeout(timeout_s)
+        self.workers = check_workers(workers)
+        self.timeout_s = check_timeout(timeout_s)
         self._slots: list[_Worker | None] = [None] * self.workers
         self._env = _child_env()
         self._closed = False
@@ -175,10 +175,10 @@ class ProcessEvaluator:
     def run(self, problem: Problem, tasks: Sequence[Task]) -> Iterator[tuple[Task, Outcome]]:
         if self._closed:
             raise EvaluatorError("the evaluator is closed")
-        tasks = _check_tasks(tasks)
+        tasks = check_tasks(tasks)
         if not tasks:
             return iter(())
-        token, blob = _pickle_problem(problem)
+        token, blob = pickle_problem(problem)
         for i in range(min(self.workers, len(tasks))):
             if self._slots[i] is None:
                 self._spawn(i)
@@ -277,7 +277,7 @@ class ProcessEvaluator:
         del busy[i]
         w.task, w.deadline = None, math.inf
         if msg is not None:
-            return task, _unpack(msg)
+            return task, unpack_outcome(msg)
         code = self._replace(i)
         why = f"worker process died while evaluating ({_describe_exit(code)})"
         if attempt < _MAX_ATTEMPTS:
@@ -304,58 +304,3 @@ class ProcessEvaluator:
 
     def __repr__(self) -> str:
         return f"ProcessEvaluator(workers={self.workers}, timeout_s={self.timeout_s})"
-
-
-def _watch_parent(ppid: int) -> None:
-    while True:
-        time.sleep(0.25)
-        if os.getppid() != ppid:
-            with contextlib.suppress(OSError):
-                os.killpg(os.getpgid(0), signal.SIGKILL)
-            os._exit(1)
-
-
-def _set_parent_death_signal() -> None:
-    if not sys.platform.startswith("linux"):
-        return
-    with contextlib.suppress(Exception):
-        import ctypes
-
-        ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL, 0, 0, 0)  # PR_SET_PDEATHSIG
-
-
-def _worker_main(fd: int, deathsig: int = 0) -> None:
-    """Entry point of a worker process: serve ``("problem", ...)`` and ``("task", x)``."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's business
-    ppid = os.getppid()
-    if deathsig:
-        _set_parent_death_signal()
-    threading.Thread(target=_watch_parent, args=(ppid,), daemon=True).start()
-    conn = Connection(fd)
-    problem: Any = None
-    load_error = ""
-    while True:
-        try:
-            msg = conn.recv()
-        except (EOFError, OSError):
-            return
-        if msg is None:
-            return
-        if msg[0] == "problem":
-            try:
-                problem, load_error = pickle.loads(msg[2]), ""
-            except BaseException as exc:  # noqa: BLE001 - reported per task
-                problem, load_error = None, _exception_reason(exc)
-            continue
-        try:
-            conn.send(("start",))  # the parent's timeout clock starts now
-        except (OSError, ValueError):
-            return
-        if problem is None:
-            out = Outcome.failure("error", f"cannot load the problem in the worker: {load_error}")
-        else:
-            out = evaluate_once(problem, msg[1])
-        try:
-            conn.send(_pack(out))
-        except (OSError, ValueError):
-            return
