@@ -60,6 +60,12 @@
       <weight unit="LBS"> 0 </weight>
       <location unit="IN"> <x> 1079.2 </x> <y> 0 </y> <z> 376.0 </z> </location>
     </pointmass>
+    <pointmass name="CG trim (run-time CG shift, twin.Vehicle.cg_dx_in / cg_dz_in)">
+      <!-- Weightless unless a CG shift is flown: then twin/setup.py moves a fixed weight from
+           the ballast to this mass, displaced so that the CG moves by the requested amount. -->
+      <weight unit="LBS"> 0 </weight>
+      <location unit="IN"> <x> 1079.2 </x> <y> 0 </y> <z> 376.0 </z> </location>
+    </pointmass>
   </mass_balance>
 
   <ground_reactions>
@@ -236,6 +242,10 @@
     <property value="1.0">aero/scale/drag</property>
     <property value="1.0">aero/scale/lift</property>
     <property value="1.0">aero/scale/pitch_moment</property>
+    <!-- Control-effectiveness and ground-effect scales on the increments (dispersions) -->
+    <property value="1.0">aero/scale/elevon</property>
+    <property value="1.0">aero/scale/speedbrake</property>
+    <property value="1.0">aero/scale/ground_effect</property>
 
     <!-- CL basic (de=0, BF=0, SB closed, gear up). S4 SSU_Aero.csv rotated to wind axes (vehicle-data 2.1); cubic LSQ fit in alpha per Mach, linear in Mach -->
     <function name="aero/data/CL_basic">
@@ -606,10 +616,10 @@
           <property>aero/scale/drag</property>
           <sum>
             <property>aero/data/CD_basic</property>
-            <property>aero/data/dCD_elevon</property>
-            <property>aero/data/dCD_speedbrake</property>
+            <product> <property>aero/scale/elevon</property> <property>aero/data/dCD_elevon</property> </product>
+            <product> <property>aero/scale/speedbrake</property> <property>aero/data/dCD_speedbrake</property> </product>
             <product> <property>gear/gear-pos-norm</property> <property>aero/data/dCD_gear</property> </product>
-            <property>aero/data/dCD_ground</property>
+            <product> <property>aero/scale/ground_effect</property> <property>aero/data/dCD_ground</property> </product>
             <property>aero/data/dCD_bodyflap</property>
           </sum>
         </product>
@@ -642,10 +652,10 @@
           <property>aero/scale/lift</property>
           <sum>
             <property>aero/data/CL_basic</property>
-            <property>aero/data/dCL_elevon</property>
-            <property>aero/data/dCL_speedbrake</property>
+            <product> <property>aero/scale/elevon</property> <property>aero/data/dCL_elevon</property> </product>
+            <product> <property>aero/scale/speedbrake</property> <property>aero/data/dCL_speedbrake</property> </product>
             <product> <property>gear/gear-pos-norm</property> <property>aero/data/dCL_gear</property> </product>
-            <property>aero/data/dCL_ground</property>
+            <product> <property>aero/scale/ground_effect</property> <property>aero/data/dCL_ground</property> </product>
             <property>aero/data/dCL_bodyflap</property>
           </sum>
         </product>
@@ -687,9 +697,9 @@
               <property>aero/scale/pitch_moment</property>
               <sum>
                 <property>aero/data/Cm_basic</property>
-                <property>aero/data/dCm_elevon</property>
-                <property>aero/data/dCm_speedbrake</property>
-                <property>aero/data/dCm_ground</property>
+                <product> <property>aero/scale/elevon</property> <property>aero/data/dCm_elevon</property> </product>
+                <product> <property>aero/scale/speedbrake</property> <property>aero/data/dCm_speedbrake</property> </product>
+                <product> <property>aero/scale/ground_effect</property> <property>aero/data/dCm_ground</property> </product>
                 <property>aero/data/dCm_bodyflap</property>
               </sum>
             </product>

@@ -1,0 +1,235 @@
+"""Monte Carlo dispersions: what varies from one real landing day to the next.
+
+A :class:`Dispersions` is a validated set of :class:`Source` s (distribution, parameters, clip
+bounds, units). :meth:`Dispersions.draw` turns ``(seed, index)`` into one fully specified
+:class:`Draw`: the same pair gives the same draw, bit for bit, in any process and in any order
+(NumPy ``SeedSequence([seed, index])`` with a fixed order of sources). :func:`flight_inputs`
+turns a draw into the twin's inputs (:class:`twin.Vehicle`, :class:`twin.Disturbances`,
+:class:`twin.SensorErrors`).
+
+Default sources and their basis (docs/dispersions.md has the table with sources):
+
+* steady wind at 20 ft, power-law profile ``w(h) = w20 (h / 20 ft)^p`` (p = 1/7, neutral
+  atmosphere over open terrain): headwind N(5, 7) kt clipped to the orbiter landing limits
+  [-10, 25] kt (tailwind <= 10 kt average), crosswind N(0, 5) kt clipped to +-15 kt;
+* turbulence: JSBSim's MIL-F-8785C / MIL-HDBK-1797 model at the full MIL-spec intensity of the
+  chosen level (W20 = 15 / 30 / 45 kt), its seed from the draw; plus one discrete 1 - cos gust
+  (vertical and along-track magnitudes N(0, 4) ft/s clipped to +-12, ramp 1-3 s, at a uniform
+  time of the approach);
+* landing weight N(215,000, 5,000) lb clipped to [200,000, 230,000] (orbiter landing weights
+  200-230 klb), CG x N(0, 4) in clipped +-12 in, CG z N(0, 1.5) in clipped +-4 in;
+* aerodynamic uncertainty, multiplicative 1-sigma: CD 3.7 %, Cm 4.3 % (the paper's re-design case
+  drag +11 %, pitching moment +13 % is "within 3 sigma"), CL 2 %, elevon effectiveness 5 %,
+  speedbrake effectiveness 5 %, ground-effect increments 15 % (orbiter ADDB-style variations;
+  the values are this project's stated choice);
+* atmosphere: temperature offset N(0, 9) R (5 K) clipped +-27 R;
+* navigation and air data (what the guidance reads): radar-altitude bias N(0, 2) ft and noise
+  1 ft, airspeed bias N(0, 1.5) kt, normal-accelerometer bias N(0, 0.005) g and noise 0.005 g,
+  pitch-rate-gyro bias N(0, 0.05) deg/s and noise 0.05 deg/s.
+"""
+
+from __future__ import annotations
+
+import tomllib
+from collections.abc import Mapping
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from twin.dispersion_sources import (
+    DEFAULT_SOURCES,
+    HARD_LIMITS,
+    NOMINAL,
+    DispersionsError,
+    Source,
+)
+
+__all__ = ["TURBULENCE_CHOICES", "Dispersions", "DispersionsError", "Draw", "Source"]
+
+TURBULENCE_CHOICES = ("none", "light", "moderate", "severe")
+
+
+@dataclass(frozen=True)
+class Draw:
+    """One fully specified dispersed flight: a value for every source plus its noise seeds.
+
+    Attributes
+    ----------
+    seed, index : int
+        The address of the draw.
+    values : dict
+        ``{source name: value}`` in the units of the source.
+    turbulence : str
+        Turbulence level of the set (not drawn).
+    turbulence_seed, noise_seed : int
+        Seeds of the JSBSim turbulence and of the sensor noise (derived from ``(seed, index)``).
+    """
+
+    seed: int
+    index: int
+    values: Mapping[str, float]
+    turbulence: str
+    turbulence_seed: int
+    noise_seed: int
+
+    def __getitem__(self, name: str) -> float:
+        return self.values[name]
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-friendly form (stored with every Monte Carlo flight)."""
+        return {
+            "seed": self.seed,
+            "index": self.index,
+            "turbulence": self.turbulence,
+            "turbulence_seed": self.turbulence_seed,
+            "noise_seed": self.noise_seed,
+            **{k: float(v) for k, v in self.values.items()},
+        }
+
+
+@dataclass(frozen=True)
+class Dispersions:
+    """A validated dispersion set.
+
+    Attributes
+    ----------
+    sources : dict
+        ``{name: Source}`` for every name of :data:`DEFAULT_SOURCES` (missing names take the
+        default source; unknown names are an error).
+    turbulence : str
+        ``"none"``, ``"light"``, ``"moderate"`` (default) or ``"severe"``: full MIL-spec
+        intensity of that level.
+    """
+
+    sources: Mapping[str, Source] = field(default_factory=lambda: dict(DEFAULT_SOURCES))
+    turbulence: str = "moderate"
+
+    def __post_init__(self) -> None:
+        unknown = sorted(set(self.sources) - set(DEFAULT_SOURCES))
+        if unknown:
+            raise DispersionsError(
+                f"unknown dispersion keys {unknown}; known: {', '.join(DEFAULT_SOURCES)}"
+            )
+        merged = {**DEFAULT_SOURCES, **dict(self.sources)}
+        for name, src in merged.items():
+            if not isinstance(src, Source):
+                raise DispersionsError(f"dispersions.{name} must be a twin.Source, got {src!r}")
+            src.validate(name)
+            lo, hi = HARD_LIMITS[name]
+            span = (src.lo, src.hi) if src.distribution == "uniform" else (src.mean, src.mean)
+            if src.distribution == "normal":
+                span = (
+                    max(src.lo, src.mean - 6 * src.sigma),
+                    min(src.hi, src.mean + 6 * src.sigma),
+                )
+            if span[0] < lo or span[1] > hi:
+                raise DispersionsError(
+                    f"dispersions.{name} can draw values in [{span[0]:g}, {span[1]:g}] "
+                    f"{src.unit}, beyond the allowed [{lo:g}, {hi:g}] {src.unit}; set lo/hi "
+                    "(clip bounds) inside it"
+                )
+        object.__setattr__(self, "sources", merged)
+        if self.turbulence not in TURBULENCE_CHOICES:
+            raise DispersionsError(
+                f"dispersions.turbulence={self.turbulence!r}: use one of {TURBULENCE_CHOICES}"
+            )
+
+    # ------------------------------------------------------------------ constructors
+    @classmethod
+    def default(cls, turbulence: str = "moderate") -> Dispersions:
+        """The named default set (module docstring) at a turbulence level."""
+        return cls(turbulence=turbulence)
+
+    @classmethod
+    def none(cls) -> Dispersions:
+        """Every source fixed at its nominal value, no turbulence: each draw flies the nominal day.
+
+        Nominal means still air, the model's weight and CG, unscaled aerodynamics, standard
+        atmosphere and perfect sensors.
+        """
+        fixed = {
+            name: Source("fixed", NOMINAL[name], 0.0, *HARD_LIMITS[name], src.unit)
+            for name, src in DEFAULT_SOURCES.items()
+        }
+        return cls(sources=fixed, turbulence="none")
+
+    @classmethod
+    def from_mapping(cls, table: Mapping[str, Any]) -> Dispersions:
+        """From a ``[dispersions]`` table: ``turbulence = "severe"`` and, per source, a table
+        such as ``headwind_kt = {mean = 0, sigma = 8}`` (missing fields keep the default's)
+        or a number (a fixed value)."""
+        if not isinstance(table, Mapping):
+            raise DispersionsError("[dispersions] must be a table")
+        table = dict(table)
+        turbulence = table.pop("turbulence", "moderate")
+        sources: dict[str, Source] = {}
+        for name, spec in table.items():
+            if name not in DEFAULT_SOURCES:
+                raise DispersionsError(
+                    f"unknown dispersion key {name!r}; known: turbulence, "
+                    + ", ".join(DEFAULT_SOURCES)
+                )
+            base = DEFAULT_SOURCES[name]
+            if isinstance(spec, int | float) and not isinstance(spec, bool):
+                sources[name] = replace(
+                    base,
+                    distribution="fixed",
+                    mean=float(spec),
+                    sigma=0.0,
+                    lo=min(base.lo, float(spec)),
+                    hi=max(base.hi, float(spec)),
+                )
+                continue
+            if not isinstance(spec, Mapping):
+                raise DispersionsError(
+                    f"dispersions.{name} must be a number or a table of "
+                    "distribution/mean/sigma/lo/hi"
+                )
+            bad = sorted(set(spec) - {"distribution", "mean", "sigma", "lo", "hi"})
+            if bad:
+                raise DispersionsError(
+                    f"dispersions.{name}: unknown fields {bad}; use distribution, mean, sigma, lo, hi"
+                )
+            sources[name] = replace(base, **dict(spec))
+        return cls(sources=sources, turbulence=turbulence)
+
+    @classmethod
+    def from_file(cls, path: str | Path) -> Dispersions:
+        """From a TOML file with a ``[dispersions]`` table (or the table's keys at top level)."""
+        p = Path(path)
+        try:
+            data = tomllib.loads(p.read_text())
+        except OSError as exc:
+            raise DispersionsError(f"cannot read dispersion file {p}: {exc.strerror}") from None
+        except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+            raise DispersionsError(f"dispersion file {p} is not valid TOML: {exc}") from None
+        table = data.get("dispersions", data)
+        return cls.from_mapping(table)
+
+    # ------------------------------------------------------------------ use
+    def draw(self, seed: int, index: int) -> Draw:
+        """The draw addressed by ``(seed, index)`` (both integers >= 0)."""
+        for label, v in (("seed", seed), ("index", index)):
+            if not isinstance(v, int | np.integer) or isinstance(v, bool) or v < 0:
+                raise DispersionsError(f"draw {label}={v!r} must be an integer >= 0")
+        seq = np.random.SeedSequence([int(seed), int(index)])
+        rng = np.random.Generator(np.random.PCG64(seq))
+        values = {name: self.sources[name].sample(rng) for name in DEFAULT_SOURCES}
+        turb_seed, noise_seed = (int(s) for s in seq.generate_state(2) % (2**31 - 1))
+        return Draw(
+            seed=int(seed),
+            index=int(index),
+            values=values,
+            turbulence=self.turbulence,
+            turbulence_seed=turb_seed,
+            noise_seed=noise_seed,
+        )
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-friendly form (summaries, store fingerprints)."""
+        return {
+            "turbulence": self.turbulence,
+            "sources": {k: v.to_dict() for k, v in self.sources.items()},
+        }
