@@ -1,0 +1,160 @@
+"""The Monte Carlo driver: plan once, fly N dispersed draws on an evaluator, store every flight.
+
+Every flight is committed to the SQLite store (:class:`sbo.store.Store`, the optimiser's store)
+as it finishes, under the key ``mc/<index>``, with its draw as the input vector; ``--resume``
+flies only the indices not yet stored, so a killed run loses at most the flights in progress
+and repeats none. The store's fingerprint covers the i-loads, the vehicle, the dispersion set,
+the seed, the runway and the simulation version, so a resume with anything else is refused.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from sbo.evaluators import Evaluator, Task
+from sbo.fingerprint import fingerprint_of
+from sbo.records import EvaluationRecord
+from sbo.store import Store
+from twin.dispersions import Dispersions
+from twin.montecarlo.problem import DRAW_NAMES, DispersedLanding
+from twin.montecarlo.summary import OUTPUTS, Flight, Limits, summarize
+from twin.runway import Runway
+from twin.vehicle import Vehicle
+from twin.version import simulation_version
+
+__all__ = ["MonteCarloConfig", "RUN_ID", "flight_key", "load_flights", "run_montecarlo"]
+
+#: Run id of a Monte Carlo run inside its store.
+RUN_ID = "montecarlo"
+#: Source tag of the stored flights (:data:`sbo.keys.SOURCES`).
+SOURCE = "montecarlo"
+
+
+def flight_key(index: int) -> str:
+    """Store key of flight ``index`` (zero-padded so key order is index order)."""
+    return f"mc/{index:06d}"
+
+
+@dataclass(frozen=True)
+class MonteCarloConfig:
+    """What a Monte Carlo run flies.
+
+    Attributes
+    ----------
+    iloads : alip.ILoads
+        The i-load set.
+    vehicle : twin.Vehicle
+        The vehicle before dispersions.
+    dispersions : twin.Dispersions
+        The dispersion set.
+    n : int
+        Number of flights (>= 1).
+    seed : int
+        Seed of the draws (>= 0).
+    runway : twin.Runway
+        Runway geometry.
+    limits : Limits
+        Limits of the exceedance probabilities.
+    """
+
+    iloads: Any
+    vehicle: Vehicle = field(default_factory=Vehicle)
+    dispersions: Dispersions = field(default_factory=Dispersions)
+    n: int = 1000
+    seed: int = 0
+    runway: Runway = field(default_factory=Runway)
+    limits: Limits = field(default_factory=Limits)
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.n, int) or isinstance(self.n, bool) or self.n < 1:
+            raise ValueError(f"n={self.n!r} must be an integer >= 1")
+        if not isinstance(self.seed, int) or isinstance(self.seed, bool) or self.seed < 0:
+            raise ValueError(f"seed={self.seed!r} must be an integer >= 0")
+
+    def fingerprint(self, problem: DispersedLanding) -> dict[str, Any]:
+        """What must match for ``--resume`` (``n`` may grow: more flights of the same draws)."""
+        return fingerprint_of(
+            problem,
+            iloads=self.iloads.to_dict(),
+            vehicle=repr(self.vehicle),
+            dispersions=self.dispersions.to_dict(),
+            seed=self.seed,
+            runway=self.runway.to_dict(),
+            simulation_version=simulation_version(),
+        )
+
+
+def _problem(config: MonteCarloConfig, reference: Any) -> DispersedLanding:
+    return DispersedLanding(
+        reference, config.vehicle, config.dispersions, config.seed, config.n, config.runway
+    )
+
+
+def load_flights(store: Store) -> list[Flight]:
+    """Every stored flight, in index order."""
+    flights = []
+    for rec in sorted(store.records(), key=lambda r: r.key):
+        if not rec.key.startswith("mc/"):
+            continue
+        draw = dict(zip(DRAW_NAMES, rec.inputs[1:], strict=True))
+        outputs = dict(zip(OUTPUTS, rec.outputs, strict=True)) if rec.outputs else None
+        flights.append(Flight(int(rec.inputs[0]), rec.status, rec.reason, outputs, draw))
+    return flights
+
+
+def run_montecarlo(
+    config: MonteCarloConfig,
+    reference: Any,
+    store: Store,
+    evaluator: Evaluator,
+    on_flight: Callable[[Flight], None] | None = None,
+) -> list[Flight]:
+    """Fly every index of ``range(config.n)`` not yet in ``store``; return all flights.
+
+    Parameters
+    ----------
+    reference : alip.Reference
+        ALIP's solution for ``config.iloads``.
+    store : Store
+        Opened with ``config.fingerprint(...)`` (see :func:`open_store` in the CLI).
+    on_flight : callable, optional
+        Called after each flight is stored (progress).
+    """
+    problem = _problem(config, reference)
+    done = {r.key for r in store.records()}
+    tasks = [
+        Task(flight_key(i), problem.vector(i)) for i in range(config.n) if flight_key(i) not in done
+    ]
+    for task, outcome in evaluator.run(problem, tasks):
+        rec = EvaluationRecord(
+            key=task.key,
+            run_id=store.run_id,
+            iteration=-1,
+            source=SOURCE,
+            seed=config.seed,
+            inputs=task.x,
+            outputs=outcome.y,
+            status=outcome.status,
+            reason=outcome.reason,
+            wall_s=outcome.wall_s,
+        )
+        store.add(rec)
+        if on_flight is not None:
+            draw = dict(zip(DRAW_NAMES, task.x[1:], strict=True))
+            out = dict(zip(OUTPUTS, outcome.y, strict=True)) if outcome.y else None
+            on_flight(Flight(int(task.x[0]), outcome.status, outcome.reason, out, draw))
+    return [f for f in load_flights(store) if f.index < config.n]
+
+
+def write_summary(
+    flights: Iterable[Flight], config: MonteCarloConfig, path: Path, extra: dict | None = None
+) -> dict[str, Any]:
+    """Write ``summary.json`` and return it."""
+    doc = summarize(list(flights), config.runway, config.limits, config.dispersions.to_dict())
+    doc.update(extra or {})
+    path.write_text(json.dumps(doc, indent=2, sort_keys=False) + "\n")
+    return doc
