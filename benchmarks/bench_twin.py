@@ -30,9 +30,9 @@ def _reference():
 def _bare(steps: int) -> float:
     import aircraft
     from twin.constants import FDM_DT_S
-    from twin.flight import _jsbsim
+    from twin.setup import jsbsim_module
 
-    jsbsim = _jsbsim()
+    jsbsim = jsbsim_module()
     t0 = time.perf_counter()
     fdm = jsbsim.FGFDMExec(str(aircraft.root()))
     fdm.set_debug_level(0)

@@ -118,6 +118,7 @@ class FlexMode:
         "_inv_m",
         "_h",
         "_phi_mat",
+        "_cm_de",
     )
 
     def __init__(self, params: FlexParams) -> None:
@@ -131,6 +132,7 @@ class FlexMode:
         self._phi_acc = params.phi(params.accel_x_in)[0]
         self._slope_rg = params.phi(params.rate_gyro_x_in)[1]
         self._slope_el = params.phi(params.elevon_x_in)[1]
+        self._cm_de = params.cm_de_per_rad
         self.eta = 0.0
         self.eta_dot = 0.0
         self.eta_ddot = 0.0
@@ -163,7 +165,7 @@ class FlexMode:
     def step(self, q_lbf: float, h_s: float) -> None:
         """Advance by ``h_s`` under the generalised force ``q_lbf`` (held over the step)."""
         u = q_lbf * self._inv_m
-        a, c, b, d = self._transition(h_s)
+        a, c, b, d = self._phi_mat if h_s == self._h else self._transition(h_s)
         xp = u / (self._w * self._w)
         dx = self.eta - xp
         v = self.eta_dot
@@ -185,7 +187,8 @@ class FlexMode:
 
     def moment_lbft(self, qbar_psf: float, area_ft2: float, chord_ft: float) -> float:
         """Aeroelastic pitching moment on the rigid body, lb ft (nose up positive)."""
-        return qbar_psf * area_ft2 * chord_ft * self.p.cm_de_per_rad * self.equivalent_elevon_rad()
+        # = ... * self.equivalent_elevon_rad(), inlined (25 Hz)
+        return qbar_psf * area_ft2 * chord_ft * self._cm_de * (self._slope_el * self.eta)
 
 
 class NotchFilter:
@@ -213,7 +216,8 @@ class NotchFilter:
         """Start in steady state at ``value`` (unit DC gain)."""
         self.x1 = self.x2 = self.y1 = self.y2 = value
 
-    def __call__(self, x: float) -> float:
+    def step(self, x: float) -> float:
+        """Filter one sample (call once per control cycle)."""
         y = (
             self.b0 * x
             + self.b1 * self.x1
@@ -224,3 +228,5 @@ class NotchFilter:
         self.x2, self.x1 = self.x1, x
         self.y2, self.y1 = self.y1, y
         return y
+
+    __call__ = step

@@ -1,6 +1,7 @@
 """Shuttle A/L-style guidance and flight control for the twin (runs at the 25 Hz DAP rate).
 
-Outer loop (after SSV ``AutolandGuidance`` ALGNCZ, approach-and-landing.md §7), all in g:
+Outer loop (after the Space Shuttle autoland guidance, SSV ``AutolandGuidance`` ALGNCZ, the
+normal-acceleration command of the A/L guidance), all in g:
 
 * steep glide (h > h_flare):   dnz = 0.024 HDOTER + 0.0048 sat(HERR, 300) + int 0.00012 sat(HERR, 50)
 * flare, exponential, shallow glide (h_final_flare < h <= h_flare): the same gains plus the
@@ -31,15 +32,32 @@ h_final_flare the pitch-rate command is limited so that the attitude stays below
 from __future__ import annotations
 
 import math
-from typing import Any
+from enum import IntEnum
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from twin.constants import G_FPS2
 
-__all__ = ["SampledReference", "Tracker", "PHASES"]
+if TYPE_CHECKING:
+    from twin.sensing import SensedState
 
-PHASES = ("steep", "flare", "final_flare", "rollout")
+__all__ = ["Phase", "PHASES", "SampledReference", "Tracker"]
+
+
+class Phase(IntEnum):
+    """Guidance phase (the flight log's ``phase`` column holds its value)."""
+
+    STEEP = 0  #: steep glide, h_ref(x) tracking, speedbrake holds qbar_ref
+    FLARE = 1  #: pull-up circle, exponential and shallow glide (x past x_flare)
+    FINAL_FLARE = 2  #: below h_final_flare: hdot = hdot_final - h / tau
+    ROLLOUT = 3  #: main gear down: pitch-attitude hold
+
+
+#: Phase names by value.
+PHASES = tuple(p.name.lower() for p in Phase)
+# Members as module globals: ``Phase.X`` is a slow class-attribute lookup in 3.11.
+_STEEP, _FLARE, _FINAL_FLARE, _ROLLOUT = Phase
 
 # Outer loop (SSV ALGNCZ PMODE 2 values; g per ft/s, g per ft, g per ft s).
 K_HDOT = 0.024
@@ -121,7 +139,10 @@ class SampledReference:
 
 
 class Tracker:
-    """Guidance + DAP state for one flight. Call :meth:`update` every control cycle."""
+    """Guidance + DAP state for one flight. Call :meth:`update` every control cycle.
+
+    The loops below are written out flat (no helper per gain): they run 25 times a second.
+    """
 
     def __init__(self, reference: Any, dt_s: float, elevon_trim_deg: float) -> None:
         il = reference.iloads
@@ -132,7 +153,7 @@ class Tracker:
         self.h_gear = float(il.h_gear_ft)
         self.hdot_final = float(il.hdot_final_fps)
         self.tau_ff = float(reference.tau_final_flare_s)
-        self.phase = 0
+        self.phase = _STEEP
         self.path_int_g = 0.0
         self.elev_int_deg = float(elevon_trim_deg)
         self.sb_int_deg = 0.0
@@ -150,37 +171,27 @@ class Tracker:
 
     def touchdown(self, theta_rad: float) -> None:
         """Switch to rollout (pitch-attitude hold at the touchdown attitude)."""
-        self.phase = 3
+        self.phase = _ROLLOUT
         self.theta_hold_rad = theta_rad
 
-    def update(
-        self,
-        x_ft: float,
-        h_ft: float,
-        hdot_fps: float,
-        vg_fps: float,
-        vt_fps: float,
-        keas: float,
-        qbar_psf: float,
-        gamma_rad: float,
-        theta_rad: float,
-        phi_rad: float,
-        q_rad_s: float,
-        p_rad_s: float,
-        r_rad_s: float,
-        beta_rad: float,
-        nz_g: float,
-        y_ft: float,
-        ydot_fps: float,
-    ) -> tuple[float, float, float, float, float]:
+    def update(self, s: SensedState) -> tuple[float, float, float, float, float]:
         """One control cycle.
+
+        Parameters
+        ----------
+        s : SensedState
+            The cycle's state: main-gear ``x_ft`` and ``h_ft``, ``hdot_fps`` (CG), speeds,
+            attitude, body rates, and the sensed ``q_sensed_rad_s`` and ``nz_sensed_g`` that
+            the DAP feeds back.
 
         Returns
         -------
         (elevon_cmd_deg, speedbrake_cmd_deg, gear_cmd_norm, aileron_cmd_deg, rudder_cmd_deg)
         """
         ref = self.ref
-        dt = self.dt
+        x_ft = s.x_ft
+        phase = self.phase
+        h_ft = 0.0 if phase == _ROLLOUT else s.h_ft  # on the runway: guidance height 0
         # inline grid lookup (this runs 25 times a second: no helper calls)
         u = (x_ft - ref.x0) * ref.inv_dx
         if u <= 0.0:
@@ -195,19 +206,37 @@ class Tracker:
         self.keas_ref = a + f * (ref.keas[i + 1] - a)
         a = ref.sb[i]
         self.sb_ref = sb_ref = a + f * (ref.sb[i + 1] - a)
-        cos_phi = math.cos(phi_rad)
-        if cos_phi < 0.5:
-            cos_phi = 0.5
-        phase = self.phase
-        if phase == 0 and x_ft >= self.x_flare:
-            phase = self.phase = 1
+        if phase == _STEEP and x_ft >= self.x_flare:
+            phase = self.phase = _FLARE
             # join ALIP's schedule from where the q-bar loop left the panels (ramp at its rate)
             self.sb_offset_deg = self.sb_last_deg - sb_ref
-        if phase == 1 and h_ft <= self.h_final_flare:
-            phase = self.phase = 2
+        if phase == _FLARE and h_ft <= self.h_final_flare:
+            phase = self.phase = _FINAL_FLARE
 
-        # ---------------------------------------------------------------- outer loop
-        if phase <= 1:
+        dnz = self._path_dnz(phase, i, f, x_ft, h_ft, s.hdot_fps, s.vg_fps, s.vt_fps)
+        qbar = s.qbar_psf
+        qs = Q0_PSF / (qbar if qbar > 40.0 else 40.0)
+        elevon = self._pitch_dap(phase, dnz, qs, s)
+        sb = self._speedbrake(phase, s.keas, sb_ref)
+        if h_ft <= self.h_gear:
+            self.gear_cmd = 1.0
+        aileron, rudder = self._lateral(phase, qs, s)
+        return elevon, sb, self.gear_cmd, aileron, rudder
+
+    def _path_dnz(
+        self,
+        phase: int,
+        i: int,
+        f: float,
+        x_ft: float,
+        h_ft: float,
+        hdot_fps: float,
+        vg_fps: float,
+        vt_fps: float,
+    ) -> float:
+        """Outer loop: incremental load-factor command, g (sets ``h_ref`` and ``hdot_ref``)."""
+        ref = self.ref
+        if phase <= _FLARE:
             a = ref.h[i]
             h_ref = a + f * (ref.h[i + 1] - a)
             a = ref.slope[i]
@@ -224,14 +253,14 @@ class Tracker:
             )
             lim = H_ERR_INT_SAT_FT
             ei = lim if herr > lim else -lim if herr < -lim else herr
-            self.path_int_g += K_HI * ei * dt
+            self.path_int_g += K_HI * ei * self.dt
             dnz = K_HDOT * hdoterr + K_H * e + self.path_int_g
-            if phase == 1:
+            if phase == _FLARE:
                 j, g = ref.index(x_ft + vg_fps * FF_LEAD_S)
                 curv = ref.lerp(ref.curv, j, g)
                 cos2 = 1.0 / (1.0 + slope * slope)
                 dnz += vt_fps * vg_fps * cos2 * curv / G_FPS2
-        elif phase == 2:
+        elif phase == _FINAL_FLARE:
             h_ref = max(h_ft, 0.0)
             hdot_ref = self.hdot_final - h_ref / self.tau_ff
             dnz = K_FF * (hdot_ref - hdot_fps) - hdot_fps / (self.tau_ff * G_FPS2)
@@ -246,28 +275,39 @@ class Tracker:
             dnz = DNZ_LIMIT_G
         elif dnz < -DNZ_LIMIT_G:
             dnz = -DNZ_LIMIT_G
+        return dnz
 
-        # ---------------------------------------------------------------- inner loop (DAP)
-        qs = Q0_PSF / (qbar_psf if qbar_psf > 40.0 else 40.0)
-        if phase < 3:
-            n_c = math.cos(gamma_rad) / cos_phi + dnz
+    def _pitch_dap(self, phase: int, dnz: float, qs: float, s: SensedState) -> float:
+        """Inner loop: load factor -> pitch-rate command -> elevon PI, deg (sets ``nz_cmd``)."""
+        theta_rad = s.theta_rad
+        if phase < _ROLLOUT:
+            cos_phi = math.cos(s.phi_rad)
+            if cos_phi < 0.5:
+                cos_phi = 0.5
+            vt_fps = s.vt_fps
+            n_c = math.cos(s.gamma_rad) / cos_phi + dnz
             self.nz_cmd = n_c
-            q_c = K_N * qs * (n_c - nz_g) + G_FPS2 * dnz / (vt_fps if vt_fps > 100.0 else 100.0)
+            q_c = K_N * qs * (n_c - s.nz_sensed_g) + G_FPS2 * dnz / (
+                vt_fps if vt_fps > 100.0 else 100.0
+            )
         else:
-            self.nz_cmd = nz_g
+            self.nz_cmd = s.nz_sensed_g
             q_c = K_THETA * (self.theta_hold_rad - theta_rad)
-        if phase >= 2:
+        if phase >= _FINAL_FLARE:
             q_lim = K_THETA * (THETA_MAX_DEG * _D2R - theta_rad)
             if q_c > q_lim:
                 q_c = q_lim
-        q_err_deg = (q_rad_s - q_c) * _R2D
+        q_err_deg = (s.q_sensed_rad_s - q_c) * _R2D
+        dt = self.dt
         ei = self.elev_int_deg + K_QI * qs * q_err_deg * dt
         ei = 20.0 if ei > 20.0 else -35.0 if ei < -35.0 else ei
         self.elev_int_deg = ei
-        elevon = ei + K_Q * qs * q_err_deg
+        return ei + K_Q * qs * q_err_deg
 
-        # ---------------------------------------------------------------- speedbrake and gear
-        if phase == 0:
+    def _speedbrake(self, phase: int, keas: float, sb_ref: float) -> float:
+        """Speedbrake command, deg: PI on KEAS on the steep glide, then ALIP's schedule."""
+        dt = self.dt
+        if phase == _STEEP:
             verr = keas - self.keas_ref
             sb = sb_ref + K_SB * verr + self.sb_int_deg
             if 0.0 < sb < SB_MAX_DEG or (sb <= 0.0 and verr > 0) or (sb >= SB_MAX_DEG and verr < 0):
@@ -279,17 +319,17 @@ class Tracker:
             sb = sb_ref + self.sb_offset_deg
         sb = SB_MAX_DEG if sb > SB_MAX_DEG else 0.0 if sb < 0.0 else sb
         self.sb_last_deg = sb
-        if h_ft <= self.h_gear:
-            self.gear_cmd = 1.0
+        return sb
 
-        # ---------------------------------------------------------------- lateral
-        phi_c = -K_Y * (y_ft + T_Y * ydot_fps)
-        if phase == 3:
+    def _lateral(self, phase: int, qs: float, s: SensedState) -> tuple[float, float]:
+        """Wings level on the centre line: (aileron_cmd_deg, rudder_cmd_deg)."""
+        phi_c = -K_Y * (s.y_ft + T_Y * s.ydot_fps)
+        if phase == _ROLLOUT:
             phi_c = 0.0
         elif phi_c > PHI_MAX_DEG:
             phi_c = PHI_MAX_DEG
         elif phi_c < -PHI_MAX_DEG:
             phi_c = -PHI_MAX_DEG
-        aileron = qs * (K_PHI * (phi_c - phi_rad * _R2D) - K_P * p_rad_s * _R2D)
-        rudder = qs * (K_R * r_rad_s * _R2D - K_BETA * beta_rad * _R2D)
-        return elevon, sb, self.gear_cmd, aileron, rudder
+        aileron = qs * (K_PHI * (phi_c - s.phi_rad * _R2D) - K_P * s.p_rad_s * _R2D)
+        rudder = qs * (K_R * s.r_rad_s * _R2D - K_BETA * s.beta_rad * _R2D)
+        return aileron, rudder

@@ -1,5 +1,10 @@
 """Set-up of one twin flight: a fresh, silent JSBSim instance, perturbations and a trimmed start.
 
+Everything the flight loop needs is built here once per flight (:meth:`FlightSetup.start`):
+the FDM, the trimmed state, the :class:`Bindings` to the JSBSim property nodes, the
+:class:`~twin.sensing.Sensors`, the :class:`~twin.guidance.Tracker` and the
+:class:`~twin.limits.FlightLimits`.
+
 The vehicle starts on the steep glide at the reference's start point (main gear at h_start) at
 qbar_ref, with angle of attack and elevon trimmed (lift = W cos(gamma), Cm = 0 about the CG).  The
 FCS is disabled while trimming and surface positions are written directly, so the actuators,
@@ -14,13 +19,23 @@ import os
 from typing import Any
 
 import aircraft
-from twin.constants import FDM_DT_S, KT_PER_FPS, RHO0_SLUG_FT3, model_geometry
+from twin.constants import (
+    CONTROL_EVERY,
+    FDM_DT_S,
+    KT_PER_FPS,
+    RHO0_SLUG_FT3,
+    ModelGeometry,
+    model_geometry,
+)
 from twin.disturbances import TURBULENCE_LEVELS, TURBULENCE_WIND_20FT_KT, Disturbances
 from twin.flex import FlexMode
+from twin.guidance import Tracker
+from twin.limits import FlightLimits
+from twin.sensing import SensedState, Sensors
 from twin.slosh import Slosh
 from twin.vehicle import Vehicle
 
-__all__ = ["jsbsim_module", "FlightSetup"]
+__all__ = ["jsbsim_module", "Bindings", "FlightSetup"]
 
 _FPS_PER_KT = 1.0 / KT_PER_FPS
 _silenced: set[int] = set()
@@ -57,8 +72,123 @@ def jsbsim_module() -> Any:
     return jsbsim
 
 
+class Bindings:
+    """The JSBSim property nodes the flight loop reads and writes (one FDM, looked up once).
+
+    Read a node with ``b.theta_rad.get_double_value()``, write one with
+    ``b.elevon_cmd_deg.set_double_value(x)``: the lookup by name happens once here, not 25
+    or 100 times a second (``fdm["name"]`` costs a few us, a node read ~0.2 us).  Nodes,
+    not bound methods, are stored: in CPython 3.11 calling a bound method held in a slot
+    (``b.get_x()``) defeats the method-call specialisation and is slower.
+
+    Raises
+    ------
+    KeyError
+        A property the loop needs is missing from the model.
+    """
+
+    __slots__ = (
+        "h_agl_ft",
+        "lat_rad",
+        "lon_rad",
+        "hdot_fps",
+        "v_north_fps",
+        "v_east_fps",
+        "vt_fps",
+        "keas",
+        "qbar_psf",
+        "gamma_rad",
+        "theta_rad",
+        "phi_rad",
+        "alpha_deg",
+        "beta_rad",
+        "p_rad_s",
+        "q_rad_s",
+        "r_rad_s",
+        "nz_g",
+        "qdot_rad_s2",
+        "fwz_aero_lbf",
+        "fbx_aero_lbf",
+        "fbx_gear_lbf",
+        "fbz_gear_lbf",
+        "dcl_elevon",
+        "inv_mass_per_slug",
+        "elevon_cmd_deg",
+        "elevon_pos_deg",
+        "speedbrake_cmd_deg",
+        "speedbrake_pos_deg",
+        "gear_cmd_norm",
+        "gear_pos_norm",
+        "aileron_cmd_deg",
+        "rudder_cmd_deg",
+        "slosh_force_lbf",
+        "external_moment_lbft",
+        "contact_names",
+        "contact_wow",
+        "i_nose",
+        "i_mains",
+        "i_struct",
+    )
+
+    def __init__(self, fdm: Any, geo: ModelGeometry) -> None:
+        pm = fdm.get_property_manager()
+
+        def node(name: str) -> Any:
+            n = pm.get_node(name)
+            if n is None:
+                raise KeyError(f"no JSBSim property {name}")
+            return n
+
+        self.h_agl_ft = node("position/h-agl-ft")
+        self.lat_rad = node("position/lat-geod-rad")
+        self.lon_rad = node("position/long-gc-rad")
+        self.hdot_fps = node("velocities/h-dot-fps")
+        self.v_north_fps = node("velocities/v-north-fps")
+        self.v_east_fps = node("velocities/v-east-fps")
+        self.vt_fps = node("velocities/vt-fps")
+        self.keas = node("velocities/ve-kts")
+        self.qbar_psf = node("aero/qbar-psf")
+        self.gamma_rad = node("flight-path/gamma-rad")
+        self.theta_rad = node("attitude/theta-rad")
+        self.phi_rad = node("attitude/phi-rad")
+        self.alpha_deg = node("aero/alpha-deg")
+        self.beta_rad = node("aero/beta-rad")
+        self.p_rad_s = node("velocities/p-rad_sec")
+        self.q_rad_s = node("velocities/q-rad_sec")
+        self.r_rad_s = node("velocities/r-rad_sec")
+        self.nz_g = node("accelerations/Nz")
+        self.qdot_rad_s2 = node("accelerations/qdot-rad_sec2")
+        self.fwz_aero_lbf = node("forces/fwz-aero-lbs")
+        self.fbx_aero_lbf = node("forces/fbx-aero-lbs")
+        self.fbx_gear_lbf = node("forces/fbx-gear-lbs")
+        self.fbz_gear_lbf = node("forces/fbz-gear-lbs")
+        self.dcl_elevon = node("aero/data/dCL_elevon")
+        #: 1 / mass, 1/slug (no fuel burn: constant over the flight).
+        self.inv_mass_per_slug = 1.0 / node("inertia/mass-slugs").get_double_value()
+        self.elevon_cmd_deg = node("fcs/elevon-cmd-deg")
+        self.elevon_pos_deg = node("fcs/elevon-pos-deg")
+        self.speedbrake_cmd_deg = node("fcs/speedbrake-cmd-deg")
+        self.speedbrake_pos_deg = node("fcs/speedbrake-pos-deg")
+        self.gear_cmd_norm = node("gear/gear-cmd-norm")
+        self.gear_pos_norm = node("gear/gear-pos-norm")
+        self.aileron_cmd_deg = node("fcs/aileron-cmd-deg")
+        self.rudder_cmd_deg = node("fcs/rudder-cmd-deg")
+        self.slosh_force_lbf = node("external_reactions/slosh/magnitude")
+        self.external_moment_lbft = node("external_reactions/flexslosh/magnitude-lbsft")
+        names, types = geo.contact_names, geo.contact_types
+        #: Contact names in model order, and each one's weight-on-wheels node (> 0.5 = on).
+        self.contact_names = names
+        self.contact_wow = [
+            node(f"gear/unit[{i}]/WOW" if types[i] == "BOGEY" else f"contact/unit[{i}]/WOW")
+            for i in range(len(names))
+        ]
+        self.i_nose = names.index("NOSE_GEAR")
+        self.i_mains = [names.index("LEFT_MAIN_GEAR"), names.index("RIGHT_MAIN_GEAR")]
+        self.i_struct = [i for i, t in enumerate(types) if t == "STRUCTURE"]
+
+
 class FlightSetup:
-    """FDM creation, perturbations and trim (the base of the flight loop)."""
+    """FDM creation, perturbations, trim and the per-flight objects (the base of the loop)."""
 
     def __init__(self, reference: Any, vehicle: Vehicle, dist: Disturbances, log: bool) -> None:
         self.reference = reference
@@ -166,4 +296,43 @@ class FlightSetup:
             )
         fdm["external_reactions/flexslosh/magnitude-lbsft"] = m_ext
 
-    # ------------------------------------------------------------------ main loop
+    def start(self) -> None:
+        """Build the trimmed FDM and everything the loop uses (attributes, see below).
+
+        Sets ``fdm``, ``b`` (:class:`Bindings`), ``tracker``, ``sensors``, ``limits``, the
+        reusable ``sensed`` record, and the loop's bookkeeping (status, touchdown, bounce).
+        """
+        ref = self.reference
+        dist = self.dist
+        fdm = self.fdm = self._init_fdm()
+        flex = FlexMode(dist.flex_params) if dist.flex else None
+        slosh = Slosh(dist.slosh_params) if dist.slosh else None
+        _, de0 = self._trim(fdm, flex, slosh)
+        # steady wind (set after the initial conditions: run_ic resets it); runway heading north
+        fdm["atmosphere/wind-north-fps"] = -dist.headwind_kt * _FPS_PER_KT
+        fdm["atmosphere/wind-east-fps"] = dist.crosswind_kt * _FPS_PER_KT
+        dt_c = FDM_DT_S * CONTROL_EVERY
+        self.tracker = Tracker(ref, dt_c, de0)
+        self.b = Bindings(fdm, self.geo)
+        self.sensors = Sensors(
+            self.b,
+            self.geo,
+            self.x_cg0,
+            flex,
+            slosh,
+            notch_hz=dist.flex_params.freq_hz,
+            lift_scale=self.vehicle.lift,
+            dt_s=dt_c,
+        )
+        self.limits = FlightLimits.for_flight(ref, self.weight_lb)
+        self.sensed = SensedState()
+        self.rows: list[tuple[float, ...]] | None = [] if self.log else None
+        self.status, self.reason = "", ""
+        self.t = 0.0  # time of the last control cycle, s
+        self.nz_max = -math.inf
+        self.td: dict[str, float] | None = None  # state at the first main-gear contact
+        self.t_td = 0.0
+        self.air_steps = 0  # FDM steps with no main gear on the ground since touchdown
+        self.bounced = False
+        self.gear_written = 0.0  # last gear and speedbrake commands written to the FDM
+        self.sb_written = math.nan

@@ -78,7 +78,21 @@ class SloshParams:
 class Slosh:
     """State of the slosh mass during one flight (xi ft forward, xi' ft/s)."""
 
-    __slots__ = ("p", "xi", "xi_dot", "xi_ddot", "_m", "_w1", "_z", "_nz", "_travel", "_cache")
+    __slots__ = (
+        "p",
+        "xi",
+        "xi_dot",
+        "xi_ddot",
+        "_m",
+        "_w1",
+        "_z",
+        "_nz",
+        "_travel",
+        "_cache",
+        "_last_k",
+        "_last_h",
+        "_last_m",
+    )
 
     def __init__(self, params: SloshParams) -> None:
         self.p = params
@@ -88,6 +102,9 @@ class Slosh:
         self._nz = 1.0
         self._travel = params.travel_ft
         self._cache: dict[tuple[int, float], tuple[float, float, float, float, float]] = {}
+        self._last_k = -1 << 62  # key and matrix of the last step (none yet)
+        self._last_h = math.nan
+        self._last_m = (0.0, 0.0, 0.0, 0.0, 0.0)
         self.xi = 0.0
         self.xi_dot = 0.0
         self.xi_ddot = 0.0
@@ -109,13 +126,18 @@ class Slosh:
 
         The frequency follows n_z in steps of 0.005 g (transition matrices cached per step).
         """
-        key = (round(nz_g * 200.0), h_s)
-        m = self._cache.get(key)
-        if m is None:
-            w = self.omega(key[0] / 200.0)
-            a, b = oscillator_step(1.0, 0.0, 0.0, w, self._z, h_s)
-            c, d = oscillator_step(0.0, 1.0, 0.0, w, self._z, h_s)
-            m = self._cache[key] = (a, c, b, d, w)
+        k = round(nz_g * 200.0)
+        if k == self._last_k and h_s == self._last_h:  # same step as last cycle: no dict lookup
+            m = self._last_m
+        else:
+            key = (k, h_s)
+            m = self._cache.get(key)
+            if m is None:
+                w = self.omega(k / 200.0)
+                a, b = oscillator_step(1.0, 0.0, 0.0, w, self._z, h_s)
+                c, d = oscillator_step(0.0, 1.0, 0.0, w, self._z, h_s)
+                m = self._cache[key] = (a, c, b, d, w)
+            self._last_k, self._last_h, self._last_m = k, h_s, m
         a, c, b, d, w = m
         self._nz = nz_g
         u = -fx_fps2

@@ -116,9 +116,9 @@ def test_speedbrake_and_gear_increments(xml):
 def _fdm():
     import jsbsim
 
-    from twin.flight import _jsbsim
+    from twin.setup import jsbsim_module
 
-    _jsbsim()
+    jsbsim_module()
     fdm = jsbsim.FGFDMExec(str(aircraft.root()))
     fdm.set_debug_level(0)
     assert fdm.load_model("hv")

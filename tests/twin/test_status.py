@@ -57,9 +57,9 @@ def test_unstable_gains_diverge(monkeypatch):
 def test_nan_state_is_caught(monkeypatch):
     orig = twin.guidance.Tracker.update
 
-    def poisoned(self, *args):
-        out = orig(self, *args)
-        return (math.nan, *out[1:]) if args[1] < 5000.0 else out
+    def poisoned(self, s):
+        out = orig(self, s)
+        return (math.nan, *out[1:]) if s.h_ft < 5000.0 else out
 
     monkeypatch.setattr(twin.guidance.Tracker, "update", poisoned)
     td = twin.fly(nominal_reference(), disturbances=OFF)
