@@ -6,8 +6,8 @@ Run (the study in docs/benchmarks.md)::
     python benchmarks/bench_sample_efficiency.py --problem landing-like --initial 100 \\
         --iterations 20 --seeds 3 --no-figures                         # quick analytic run
 
-Protocol (DESIGN.md, "Benchmark protocol"). Per seed, in one store file (``--out``/store.sqlite,
-one run ``seed<k>`` per seed):
+Protocol (every method gets the same initial data and the same query budget). Per seed, in one
+store file (``--out``/store.sqlite, one run ``seed<k>`` per seed):
 
 1. the nominal and the scrambled-Sobol initial design of ``--initial`` points are evaluated once
    (by :class:`sbo.Loop`, keys ``nominal``/``initial/*``, ``--workers`` processes) and shared by
@@ -46,7 +46,9 @@ import numpy as np
 from sbo.baselines import make_baseline, run_baseline
 from sbo.baselines.curves import curves_from_records, summarize
 from sbo.config import FAILURE_POLICIES, LoopConfig, SearchConfig, StopConfig, TuningConfig, to_dict
-from sbo.loop import Loop, derive_seed, initial_key
+from sbo.keys import ITERATION_PREFIX, NOMINAL, baseline_prefix, initial_key
+from sbo.loop import Loop
+from sbo.proposal import derive_seed
 from sbo.store import Store, fingerprint_of
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -102,7 +104,7 @@ def baseline_options(name: str, args: argparse.Namespace, seed: int) -> dict[str
 
 def _initial_done(loop: Loop) -> bool:
     keys = {r.key for r in loop.records}
-    return "nominal" in keys and all(initial_key(j) in keys for j in range(loop.config.n_initial))
+    return NOMINAL in keys and all(initial_key(j) in keys for j in range(loop.config.n_initial))
 
 
 def _drive(loop: Loop, evaluator: Any, initial: bool) -> None:
@@ -162,7 +164,7 @@ def run_seed(args, problem, objective, store_path: Path, seed: int, evaluator, l
         records = store.records()
     sims = {
         m: sum(r.wall_s for r in records if r.key.startswith(p))
-        for m, p in (("ours", "iter/"), *((b, f"baseline/{b}/") for b in METHODS[1:]))
+        for m, p in (("ours", ITERATION_PREFIX), *((b, baseline_prefix(b)) for b in METHODS[1:]))
     }
     res = curves_from_records(records, objective, args.iterations, args.methods)
     res["wall_s"] = walls

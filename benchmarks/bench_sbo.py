@@ -50,10 +50,11 @@ def overhead(n_points: int, reps: int, hyper=None) -> dict[str, float]:
 
 def throughput(problem, workers: int, n_tasks: int) -> float:
     from sbo.evaluators import Task, make_evaluator
+    from sbo.keys import initial_key
     from sbo.search import sobol
 
     X = sobol(n_tasks, problem.bounds, 1)
-    tasks = [Task(f"initial/{i:06d}", tuple(x)) for i, x in enumerate(X)]
+    tasks = [Task(initial_key(i), tuple(x)) for i, x in enumerate(X)]
     ev = make_evaluator(workers=workers)
     try:
         list(ev.run(problem, tasks[:workers]))  # warm-up: start workers, ship the problem

@@ -16,7 +16,7 @@ its *initial data* (:func:`is_initial_data`), shared by every baseline. Indices 
 six digits so that key order is numeric order.
 
 The loop also keeps per-run metadata under keys made here (:func:`proposal_meta_key`,
-:func:`hyper_meta_key`).
+:func:`hyper_meta_key`, :data:`LATEST_HYPER`).
 """
 
 from __future__ import annotations
@@ -27,6 +27,7 @@ __all__ = [
     "BASELINE_PREFIX",
     "INITIAL_PREFIX",
     "ITERATION_PREFIX",
+    "LATEST_HYPER",
     "NOMINAL",
     "SOURCES",
     "baseline_key",
@@ -127,6 +128,10 @@ def is_initial_data(key: str) -> bool:
 def is_loop_key(key: str) -> bool:
     """True for the keys the loop itself asks for (nominal, initial design, iterations)."""
     return key == NOMINAL or key.startswith((INITIAL_PREFIX, ITERATION_PREFIX))
+
+
+#: Metadata key of the most recently tuned hyper-parameters.
+LATEST_HYPER = "hyper/latest"
 
 
 def proposal_meta_key(i: int) -> str:

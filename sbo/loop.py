@@ -1,7 +1,8 @@
 """The surrogate-based optimisation loop (Ruff et al., Algorithm 1) with ``ask()``/``tell()``.
 
 1. Evaluate the nominal input (key ``"nominal"``, source ``baseline``) and a scrambled-Sobol
-   initial design of ``n_initial`` points (keys ``"initial/000000"``...).
+   initial design of ``n_initial`` points (keys ``"initial/000000"``...; the scheme is
+   :mod:`sbo.keys`).
 2. Every iteration ``i``: train a fresh MLP surrogate on the dataset (initial + surrogate points,
    ordered by key), tuned by Optuna on iteration 0 and every ``retune_every`` iterations;
 3. search the surrogate from ``starts`` Sobol start vectors by SGD with momentum;
@@ -13,51 +14,51 @@ Determinism and resume: every random choice takes a seed derived from (seed, ite
 the dataset is ordered by key, not completion order; tuned hyper-parameters and per-iteration
 statistics are kept in the store's metadata. A loop built on a store that already holds records
 skips every key present and re-derives the same decisions, so an interrupted and resumed run
-equals an uninterrupted one.
+equals an uninterrupted one. Without a store the loop keeps the same records and metadata in an
+in-memory :class:`~sbo.store.Store` (``Store(MEMORY)``), so both runs give the same result.
+
+The steps of one proposal (training data, tuning, surrogate, search) are in :mod:`sbo.proposal`,
+the stopping criteria in :mod:`sbo.stopping`; this module drives them: ask/tell, the run and its
+result.
 """
 
 from __future__ import annotations
 
 import math
-import zlib
 from collections.abc import Iterable
 from typing import Any
 
 import numpy as np
 
 from sbo.config import LoopConfig, to_dict
+from sbo.keys import (
+    ITERATION_PREFIX,
+    LATEST_HYPER,
+    NOMINAL,
+    initial_key,
+    is_initial_data,
+    is_loop_key,
+    iteration_key,
+    iteration_of,
+    proposal_meta_key,
+    source_of,
+)
 from sbo.objective import Objective
 from sbo.problem import Outcome, Problem
+from sbo.proposal import derive_seed, search_proposal, training_data, tuned_hyper
+from sbo.records import EvaluationRecord
 from sbo.result import IterationStats, Point, Result
-from sbo.search import InputSearch, sobol
-from sbo.store import EvaluationRecord, Store
-from sbo.surrogate import HyperParams, Surrogate
-from sbo.tuning import tune
+from sbo.search import sobol
+from sbo.stopping import (
+    REPEATS,
+    goal_tolerances,
+    no_proposal_reason,
+    proposal_repeats,
+    stop_before,
+)
+from sbo.store import MEMORY, Store
 
-__all__ = ["NOMINAL_KEY", "Loop", "derive_seed", "initial_key", "iter_key"]
-
-NOMINAL_KEY = "nominal"
-
-
-def initial_key(i: int) -> str:
-    """Store key of the ``i``-th initial design point."""
-    return f"initial/{i:06d}"
-
-
-def iter_key(i: int) -> str:
-    """Store key of the point queried at iteration ``i``."""
-    return f"iter/{i:06d}"
-
-
-def _is_loop_key(key: str) -> bool:
-    """True for the keys the loop itself asks for (nominal, initial design, iterations)."""
-    return key == NOMINAL_KEY or key.startswith(("initial/", "iter/"))
-
-
-def derive_seed(seed: int, iteration: int, purpose: str) -> int:
-    """A 32-bit seed for one random choice, from (root seed, iteration, purpose)."""
-    ss = np.random.SeedSequence([int(seed), int(iteration) + 1, zlib.crc32(purpose.encode())])
-    return int(ss.generate_state(1, dtype=np.uint32)[0])
+__all__ = ["Loop", "derive_seed"]
 
 
 def _task(key: str, x: Iterable[float]):
@@ -79,7 +80,7 @@ class Loop:
         Loop settings.
     store : Store, optional
         Where evaluations and metadata are kept; records already in it are reused (resume).
-        Without a store the loop keeps its records in memory only.
+        Default: a new in-memory store (``Store(MEMORY)``), same semantics, nothing on disk.
     evaluator : Evaluator, optional
         Used by :meth:`run` (default: serial ``make_evaluator()``).
     progress : bool
@@ -109,18 +110,18 @@ class Loop:
             )
         self.config = config or LoopConfig()
         self.bounds = np.asarray(problem.bounds, dtype=float)
-        self.store = store
+        self.store = Store(MEMORY) if store is None else store
         self.evaluator = evaluator
         self.progress = progress
-        self.run_id = store.run_id if store is not None else "default"
+        self.run_id = self.store.run_id
         # only this loop's own keys: a shared run may also hold baseline/<method>/* records
-        self._records: dict[str, EvaluationRecord] = (
-            {r.key: r for r in store.records() if _is_loop_key(r.key)} if store is not None else {}
-        )
+        self._records: dict[str, EvaluationRecord] = {
+            r.key: r for r in self.store.records() if is_loop_key(r.key)
+        }
         self._meta: dict[str, Any] = {}
         self._pending = None
         self._stop_reason: str | None = None
-        self._tolerances = self._check_tolerances()
+        self._tolerances = goal_tolerances(self.config.stop, problem.output_names)
         cfg = self.config
         self.design = sobol(cfg.n_initial, self.bounds, derive_seed(cfg.seed, -1, "initial"))
         nominal = getattr(problem, "nominal", None)
@@ -131,25 +132,14 @@ class Loop:
     # ------------------------------------------------------------------ metadata
     def _put_meta(self, key: str, value: Any) -> None:
         self._meta[key] = value
-        if self.store is not None:
-            self.store.put_meta(key, value)
+        self.store.put_meta(key, value)
 
     def _get_meta(self, key: str) -> Any:
-        if key not in self._meta and self.store is not None:
+        if key not in self._meta:
             value = self.store.get_meta(key)
             if value is not None:
                 self._meta[key] = value
         return self._meta.get(key)
-
-    def _check_tolerances(self) -> np.ndarray | None:
-        tol = self.config.stop.tolerances
-        if not tol:  # None or empty: goal criterion disabled
-            return None
-        names = tuple(self.problem.output_names)
-        unknown = sorted(set(tol) - set(names))
-        if unknown:
-            raise ValueError(f"stop.tolerances name unknown outputs {unknown}; known: {names}")
-        return np.array([tol.get(n, math.inf) for n in names])
 
     # ------------------------------------------------------------------ data
     @property
@@ -164,13 +154,13 @@ class Loop:
     @property
     def iterations_done(self) -> int:
         """Surrogate iterations whose query has been told."""
-        return sum(1 for k in self._records if k.startswith("iter/"))
+        return sum(1 for k in self._records if k.startswith(ITERATION_PREFIX))
 
     def best_record(self, before_iteration: int | None = None) -> EvaluationRecord | None:
         """Lowest-loss successful record (ties: first key), optionally before an iteration."""
         best, best_loss = None, math.inf
         for rec in self.records:
-            if before_iteration is not None and rec.key.startswith("iter/"):
+            if before_iteration is not None and rec.key.startswith(ITERATION_PREFIX):
                 if rec.iteration >= before_iteration:
                     continue
             loss = self.loss(rec)
@@ -187,96 +177,28 @@ class Loop:
 
         Failed evaluations are excluded or given penalty outputs (``config.failure_policy``).
         """
-        recs = [r for r in self.records if r.source in ("initial", "surrogate")]
-        ok = [r for r in recs if r.ok]
-        X = [r.inputs for r in ok]
-        Y = [r.outputs for r in ok]
-        if self.config.failure_policy == "penalty" and ok:
-            Yok = np.asarray(Y, dtype=float)
-            t = np.asarray(self.objective.targets)
-            s = np.asarray(self.objective.scales)
-            worst = Yok[np.argmax(np.abs(Yok - t) / s, axis=0), np.arange(Yok.shape[1])]
-            X = [r.inputs for r in recs]
-            Y = [r.outputs if r.ok else tuple(worst) for r in recs]
         d, n = len(self.bounds), len(self.problem.output_names)
-        return np.asarray(X, dtype=float).reshape(-1, d), np.asarray(Y, dtype=float).reshape(-1, n)
+        return training_data(self.records, self.objective, self.config.failure_policy, d, n)
 
     # ------------------------------------------------------------------ decisions
-    def _hyper_for(self, i: int, X: np.ndarray, Y: np.ndarray) -> tuple[HyperParams, float]:
-        cfg = self.config
-        if cfg.tuning.n_trials == 0:
-            return cfg.hyper, 0.0
-        t_idx = 0 if cfg.retune_every == 0 else (i // cfg.retune_every) * cfg.retune_every
-        key = f"hyper/{t_idx:06d}"
-        stored = self._get_meta(key)
-        if stored is not None:
-            return HyperParams(**stored["hyper"]), 0.0
-        res = tune(X, Y, derive_seed(cfg.seed, t_idx, "tune"), cfg.tuning, cfg.train)
-        self._put_meta(
-            key, {"hyper": res.hyper.to_dict(), "value": res.value, "wall_s": res.wall_s}
-        )
-        self._put_meta("hyper/latest", res.hyper.to_dict())
-        return res.hyper, res.wall_s
-
-    def _feasibility(self, i: int):
-        """Feasibility classifier for policy ``"classifier"`` (None if not used or one class)."""
-        if self.config.failure_policy != "classifier":
-            return None
-        from sbo.feasibility import FeasibilityModel
-
-        recs = [r for r in self.records if r.source in ("initial", "surrogate")]
-        ok = np.array([r.ok for r in recs])
-        if ok.all() or not ok.any():
-            return None
-        X = np.asarray([r.inputs for r in recs], dtype=float)
-        model = FeasibilityModel(threads=self.config.train.threads)
-        return model.fit(X, ok, seed=derive_seed(self.config.seed, i, "feasibility"))
-
-    def _stop_before(self, i: int) -> str | None:
-        stop = self.config.stop
-        best = self.best_record()
-        if self._tolerances is not None and best is not None:
-            err = np.abs(np.asarray(best.outputs) - np.asarray(self.objective.targets))
-            if np.all(err <= self._tolerances):
-                return "goal"
-        if i >= self.config.max_iterations:
-            return "max_iterations"
-        if stop.patience and i >= stop.patience:
-            gain = self._best_loss(i - stop.patience) - self._best_loss(i)
-            if not gain > stop.min_improvement:
-                return f"converged: no improvement in {stop.patience} iterations"
-        return None
-
     def propose(self, i: int) -> tuple[np.ndarray | None, dict[str, Any]]:
         """Train a fresh surrogate and search it; the proposal for iteration ``i`` and its stats."""
         cfg = self.config
         X, Y = self.dataset()
         if len(X) < 2:
             return None, {"error": "fewer than 2 successful evaluations to train on"}
-        hyper, tune_s = self._hyper_for(i, X, Y)
-        sur = Surrogate(hyper, cfg.train).fit(X, Y, seed=derive_seed(cfg.seed, i, "train"))
-        evaluated = np.asarray([r.inputs for r in self.records], dtype=float)
-        feas = self._feasibility(i)
-        found = InputSearch(cfg.search).run(
-            sur,
-            self.objective,
-            self.bounds,
-            derive_seed(cfg.seed, i, "search"),
-            evaluated,
-            feasibility=feas,
-            feasibility_weight=cfg.feasibility_weight,
+        hyper, tune_s = tuned_hyper(i, X, Y, cfg, self._get_meta, self._put_meta)
+        return search_proposal(
+            i,
+            X,
+            Y,
+            hyper,
+            records=self.records,
+            config=cfg,
+            objective=self.objective,
+            bounds=self.bounds,
+            tune_s=tune_s,
         )
-        stats = {
-            "predicted_loss": found.loss if math.isfinite(found.loss) else None,
-            "val_mae": list(sur.info.val_mae),
-            "train_s": sur.info.wall_s,
-            "search_s": found.wall_s,
-            "tune_s": tune_s,
-            "hyper": hyper.to_dict(),
-            "epochs": sur.info.epochs,
-            "n_train": len(X),
-        }
-        return found.x, stats
 
     # ------------------------------------------------------------------ ask / tell
     @property
@@ -299,25 +221,25 @@ class Loop:
         if self._pending is not None:
             return [self._pending]
         i = self.iterations_done
-        reason = self._stop_before(i)
+        reason = stop_before(
+            i,
+            self.config,
+            self.best_record(),
+            self.objective.targets,
+            self._tolerances,
+            self._best_loss,
+        )
         if reason is None:
             x, stats = self.propose(i)
             if x is None:
-                reason = (
-                    f"no_data: {stats['error']}"
-                    if "error" in stats
-                    else "converged: proposal repeats (every candidate already evaluated)"
-                )
+                reason = no_proposal_reason(stats)
             else:
-                prev = self._records.get(iter_key(i - 1)) if i > 0 else None
-                width = self.bounds[:, 1] - self.bounds[:, 0]
-                tol = self.config.stop.repeat_tol
-                if prev is not None and tol > 0:
-                    if np.max(np.abs(np.asarray(prev.inputs) - x) / width) <= tol:
-                        reason = "converged: proposal repeats"
-                if reason is None:
-                    self._put_meta(f"proposal/{iter_key(i)}", stats)
-                    self._pending = _task(iter_key(i), x)
+                prev = self._records.get(iteration_key(i - 1)) if i > 0 else None
+                if proposal_repeats(prev, x, self.bounds, self.config.stop.repeat_tol):
+                    reason = REPEATS
+                else:
+                    self._put_meta(proposal_meta_key(i), stats)
+                    self._pending = _task(iteration_key(i), x)
                     return [self._pending]
         self._stop_reason = reason
         self._put_meta("stop_reason", reason)
@@ -326,31 +248,24 @@ class Loop:
     def ask_initial(self) -> list:
         """The nominal and initial-design tasks not yet told (cheap; trains nothing)."""
         tasks = []
-        if NOMINAL_KEY not in self._records:
-            tasks.append(_task(NOMINAL_KEY, self.nominal))
+        if NOMINAL not in self._records:
+            tasks.append(_task(NOMINAL, self.nominal))
         for j, x in enumerate(self.design):
             if initial_key(j) not in self._records:
                 tasks.append(_task(initial_key(j), x))
         return tasks
 
     def tell(self, task, outcome: Outcome) -> EvaluationRecord:
-        """Record the outcome of an asked task (stored immediately when there is a store)."""
+        """Record the outcome of an asked task (stored in the store immediately)."""
         key = task.key
         if key in self._records:
             raise ValueError(f"{key!r} was already told")
-        if key == NOMINAL_KEY:
-            source, iteration = "baseline", -1
-        elif key.startswith("initial/"):
-            source, iteration = "initial", -1
-        elif key.startswith("iter/"):
-            source, iteration = "surrogate", int(key.split("/")[1])
-        else:
+        if not is_loop_key(key):
             raise ValueError(f"{key!r} is not a key this loop asked for")
         rec = EvaluationRecord.from_outcome(
-            key, self.run_id, iteration, source, self.config.seed, task.x, outcome
+            key, self.run_id, iteration_of(key), source_of(key), self.config.seed, task.x, outcome
         )
-        if self.store is not None:
-            rec = self.store.add(rec)
+        rec = self.store.add(rec)
         self._records[key] = rec
         if self._pending is not None and self._pending.key == key:
             self._pending = None
@@ -367,7 +282,7 @@ class Loop:
 
             self.evaluator = make_evaluator()
         n0 = self.config.n_initial + 1
-        done0 = sum(1 for k in self._records if k == NOMINAL_KEY or k.startswith("initial/"))
+        done0 = sum(1 for k in self._records if is_initial_data(k))
         quiet = not self.progress
         bar_init = tqdm(total=n0, initial=done0, desc="initial design", disable=quiet)
         bar_iter = None
@@ -417,10 +332,10 @@ class Loop:
         """One :class:`IterationStats` per iteration told so far."""
         out = []
         for i in range(self.iterations_done):
-            rec = self._records.get(iter_key(i))
+            rec = self._records.get(iteration_key(i))
             if rec is None:
                 break
-            stats = self._get_meta(f"proposal/{iter_key(i)}") or {}
+            stats = self._get_meta(proposal_meta_key(i)) or {}
             pred = stats.get("predicted_loss")
             out.append(
                 IterationStats(
@@ -441,12 +356,12 @@ class Loop:
 
     def result(self) -> Result:
         """The :class:`Result` of the run so far (``stop_reason`` "running" if not stopped)."""
-        hyper = self._get_meta("hyper/latest") or (
+        hyper = self._get_meta(LATEST_HYPER) or (
             self.config.hyper.to_dict() if self.config.tuning.n_trials == 0 else {}
         )
         init = self._best_loss(0)
         return Result(
-            nominal=self._point(self._records.get(NOMINAL_KEY)),
+            nominal=self._point(self._records.get(NOMINAL)),
             best=self._point(self.best_record()),
             n_evaluations=len(self._records),
             n_initial=self.config.n_initial,

@@ -2,7 +2,7 @@
 
 Each is a :class:`Baseline` (ask/tell in the unit cube) that continues from the surrogate loop's
 initial data; :func:`run_baseline` drives one against a problem and stores its evaluations with
-source ``"baseline"`` and keys ``"baseline/<method>/%06d"``. :mod:`sbo.baselines.curves` turns
+source ``"baseline"`` and keys ``"baseline/<method>/%06d"`` (:func:`sbo.keys.baseline_key`). :mod:`sbo.baselines.curves` turns
 stored runs into best-loss-so-far curves and the benchmark's summary numbers.
 
 Importing this package imports neither torch nor BoTorch (the GP imports them on first use).
@@ -17,7 +17,6 @@ from sbo.baselines.botorch_gp import BoTorchGP
 from sbo.baselines.cmaes_search import CMAESSearch
 from sbo.baselines.common import (
     Baseline,
-    baseline_key,
     initial_records,
     record_loss,
     run_baseline,
@@ -25,6 +24,7 @@ from sbo.baselines.common import (
     to_unit,
 )
 from sbo.baselines.sobol_search import SobolSearch
+from sbo.keys import baseline_key
 
 __all__ = [
     "BASELINES",

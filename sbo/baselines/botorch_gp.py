@@ -105,7 +105,7 @@ class BoTorchGP(Baseline):
         from botorch.optim import optimize_acqf
         from gpytorch.mlls import ExactMarginalLogLikelihood
 
-        from sbo.loop import derive_seed
+        from sbo.proposal import derive_seed
         from sbo.surrogate import torch_threads
 
         U, loss = self.training_data()

@@ -11,9 +11,9 @@ Every baseline is an ask/tell optimiser in the **unit cube** ``u = (x - lo) / (h
 
 :func:`run_baseline` continues one baseline from the initial records of a run: it evaluates one
 point per iteration (the same budget as the loop's iterations) and stores each as an
-:class:`~sbo.store.EvaluationRecord` with source ``"baseline"`` and key
-``"baseline/<method>/%06d"`` (:func:`baseline_key`), so baseline data never mixes with the loop's
-``nominal``/``initial/``/``iter/`` keys. Records of the method already in the store are replayed
+:class:`~sbo.records.EvaluationRecord` with source ``"baseline"`` and key
+``"baseline/<method>/%06d"`` (:func:`sbo.keys.baseline_key`), so baseline data never mixes with
+the loop's ``nominal``/``initial/``/``iter/`` keys. Records of the method already in the store are replayed
 (the baseline is deterministic, so the replayed proposals must match them) and not re-simulated:
 an interrupted benchmark resumes.
 
@@ -31,24 +31,20 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from sbo.keys import baseline_key, baseline_prefix, is_initial_data
 from sbo.objective import Objective
 from sbo.problem import Problem
-from sbo.store import EvaluationRecord, Store
+from sbo.records import EvaluationRecord
+from sbo.store import MEMORY, Store
 
 __all__ = [
     "Baseline",
-    "baseline_key",
     "initial_records",
     "record_loss",
     "run_baseline",
     "to_physical",
     "to_unit",
 ]
-
-
-def baseline_key(method: str, i: int) -> str:
-    """Store key of the ``i``-th evaluation proposed by baseline ``method``."""
-    return f"baseline/{method}/{i:06d}"
 
 
 def to_unit(x: np.ndarray, bounds: np.ndarray) -> np.ndarray:
@@ -70,7 +66,7 @@ def record_loss(record: EvaluationRecord, objective: Objective) -> float:
 
 def initial_records(records: Iterable[EvaluationRecord]) -> list[EvaluationRecord]:
     """The loop's initial data among ``records``: ``nominal`` and ``initial/*``, ordered by key."""
-    out = [r for r in records if r.key == "nominal" or r.key.startswith("initial/")]
+    out = [r for r in records if is_initial_data(r.key)]
     return sorted(out, key=lambda r: r.key)
 
 
@@ -185,11 +181,13 @@ def run_baseline(
     budget : int
         Evaluations to propose (the loop's ``max_iterations``).
     store : Store, optional
-        New records are added to it as they finish.
+        New records are added to it as they finish (default: a new in-memory store of run
+        ``run_id``).
     evaluator : Evaluator, optional
         Runs the simulations (default: in this process).
     run_id : str, optional
-        Run id of new records (default: the store's, else ``"default"``).
+        Run id of new records (default: the store's; that of a new in-memory store:
+        ``"default"``).
     seed : int
         Seed written into the records (the repetition's seed).
 
@@ -207,8 +205,9 @@ def run_baseline(
         raise ValueError("run_baseline needs the initial data (nominal / initial/*) in records")
     U0 = to_unit(np.asarray([r.inputs for r in init]), bounds)
     baseline.start(U0, [record_loss(r, objective) for r in init])
-    done = {r.key: r for r in records if r.key.startswith(f"baseline/{baseline.name}/")}
-    run_id = run_id or (store.run_id if store is not None else "default")
+    done = {r.key: r for r in records if r.key.startswith(baseline_prefix(baseline.name))}
+    store = Store(MEMORY, run_id=run_id or "default") if store is None else store
+    run_id = run_id or store.run_id
     evaluator = evaluator or SerialEvaluator()
     out: list[EvaluationRecord] = []
     for i in range(budget):
@@ -226,8 +225,7 @@ def run_baseline(
             task = Task(key=key, x=tuple(x))
             (_, outcome), *_ = list(evaluator.run(problem, [task]))
             rec = EvaluationRecord.from_outcome(key, run_id, i, "baseline", seed, task.x, outcome)
-            if store is not None:
-                rec = store.add(rec)
+            rec = store.add(rec)
         baseline.tell(u, record_loss(rec, objective))
         out.append(rec)
     return out

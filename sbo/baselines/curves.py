@@ -1,4 +1,8 @@
-"""Sample-efficiency curves and the benchmark's summary numbers (DESIGN.md, benchmark protocol).
+"""Sample-efficiency curves and the benchmark's summary numbers.
+
+The protocol: every method continues from the same initial data (the nominal and the Sobol
+initial design of one seed) for the same budget of simulation queries, one query per iteration
+(``benchmarks/bench_sample_efficiency.py`` runs it).
 
 A *curve* is the best loss so far against the number of simulation queries made after the shared
 initial design: ``curve[0]`` is the best loss of the initial data (nominal + Sobol design),
@@ -37,8 +41,9 @@ from typing import Any
 import numpy as np
 
 from sbo.baselines.common import initial_records, record_loss
+from sbo.keys import INITIAL_PREFIX, ITERATION_PREFIX, NOMINAL, baseline_prefix
 from sbo.objective import Objective
-from sbo.store import EvaluationRecord
+from sbo.records import EvaluationRecord
 
 __all__ = [
     "METHOD_PREFIXES",
@@ -55,10 +60,10 @@ __all__ = [
 
 #: Store key prefix of each method's queries ("ours" is the surrogate loop).
 METHOD_PREFIXES: dict[str, str] = {
-    "ours": "iter/",
-    "sobol": "baseline/sobol/",
-    "botorch": "baseline/botorch/",
-    "cmaes": "baseline/cmaes/",
+    "ours": ITERATION_PREFIX,
+    "sobol": baseline_prefix("sobol"),
+    "botorch": baseline_prefix("botorch"),
+    "cmaes": baseline_prefix("cmaes"),
 }
 
 
@@ -92,7 +97,7 @@ def curves_from_records(
     records = sorted(records, key=lambda r: r.key)
     init = initial_records(records)
     init_losses = [record_loss(r, objective) for r in init]
-    nominal = [record_loss(r, objective) for r in init if r.key == "nominal"]
+    nominal = [record_loss(r, objective) for r in init if r.key == NOMINAL]
     initial_best = min(init_losses, default=math.inf)
     out: dict[str, Any] = {
         "nominal_loss": nominal[0] if nominal else math.inf,
@@ -104,11 +109,11 @@ def curves_from_records(
         "sobol_losses": [
             record_loss(r, objective)
             for r in records
-            if r.key.startswith(("initial/", "baseline/sobol/"))
+            if r.key.startswith((INITIAL_PREFIX, METHOD_PREFIXES["sobol"]))
         ],
     }
     for m in methods:
-        prefix = METHOD_PREFIXES.get(m, f"baseline/{m}/")
+        prefix = METHOD_PREFIXES.get(m, baseline_prefix(m))
         own = [r for r in records if r.key.startswith(prefix)][:budget]
         out["curves"][m] = best_so_far(
             initial_best, [record_loss(r, objective) for r in own], budget

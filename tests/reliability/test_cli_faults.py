@@ -79,14 +79,14 @@ def test_surrogate_never_trains_on_nan(tmp_path, monkeypatch, policy):
     from sbo.store import Store
 
     seen = []
-    real_fit = __import__("sbo.loop", fromlist=["Surrogate"]).Surrogate.fit
+    real_fit = __import__("sbo.surrogate", fromlist=["Surrogate"]).Surrogate.fit
 
     def checked_fit(self, X, Y, seed):
         assert np.isfinite(X).all() and np.isfinite(Y).all(), "NaN/inf in training data"
         seen.append(len(X))
         return real_fit(self, X, Y, seed)
 
-    monkeypatch.setattr("sbo.loop.Surrogate.fit", checked_fit)
+    monkeypatch.setattr("sbo.surrogate.Surrogate.fit", checked_fit)
     monkeypatch.setenv("SBO_TEST_DELAY", "0")
     problem = faults.FaultyQuadratic()
     plan = parse(["--initial", "16", "--iterations", "3", *FAST])

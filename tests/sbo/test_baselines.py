@@ -9,7 +9,6 @@ import pytest
 from sbo.baselines import (
     BASELINES,
     SobolSearch,
-    baseline_key,
     initial_records,
     make_baseline,
     record_loss,
@@ -25,6 +24,7 @@ from sbo.baselines.curves import (
     speedup,
     summarize,
 )
+from sbo.keys import NOMINAL, baseline_key, initial_key, iteration_key, source_of
 from sbo.problem import Outcome
 from sbo.problems import FailingRegion, Quadratic
 from sbo.search import sobol
@@ -41,12 +41,11 @@ def initial_data(problem, n: int, seed: int = 0, run_id: str = "r"):
     """Records of a loop's initial data: nominal + an n-point Sobol design."""
     obj = problem.default_objective()
     X = np.vstack([problem.nominal[None], sobol(n, problem.bounds, seed)])
-    keys = ["nominal"] + [f"initial/{i:06d}" for i in range(n)]
+    keys = [NOMINAL] + [initial_key(i) for i in range(n)]
     recs = []
     for k, x in zip(keys, X, strict=True):
-        src = "baseline" if k == "nominal" else "initial"
         out = problem.evaluate(x)
-        recs.append(EvaluationRecord.from_outcome(k, run_id, -1, src, seed, x, out))
+        recs.append(EvaluationRecord.from_outcome(k, run_id, -1, source_of(k), seed, x, out))
     return recs, obj
 
 
@@ -151,7 +150,7 @@ def test_stored_with_source_baseline_and_resumed_without_resimulating(tmp_path):
         for r in recs:
             store.add(r)
         run_baseline(p, obj, make("cmaes", 2), store.records(), 3, store=store)
-        keys = [r.key for r in store.records() if r.source == "baseline" and r.key != "nominal"]
+        keys = [r.key for r in store.records() if r.source == "baseline" and r.key != NOMINAL]
         assert keys == [baseline_key("cmaes", i) for i in range(3)]
 
     class Counting(Quadratic):
@@ -230,19 +229,19 @@ def test_curves_from_records_separates_the_methods():
     p = Quadratic()
     obj = p.default_objective()
 
-    def rec(key, source, y):
+    def rec(key, y):
         out = Outcome((y,)) if y is not None else Outcome.failure("crashed", "x")
-        return EvaluationRecord.from_outcome(key, "r", 0, source, 0, (0.0, 0.0), out)
+        return EvaluationRecord.from_outcome(key, "r", 0, source_of(key), 0, (0.0, 0.0), out)
 
     recs = [
-        rec("nominal", "baseline", 0.9),
-        rec("initial/000000", "initial", 0.5),
-        rec("initial/000001", "initial", None),
-        rec("iter/000000", "surrogate", 0.3),
-        rec("iter/000001", "surrogate", 0.4),
-        rec("baseline/sobol/000000", "baseline", 0.45),
-        rec("baseline/sobol/000001", "baseline", None),
-        rec("baseline/sobol/000002", "baseline", 0.1),
+        rec(NOMINAL, 0.9),
+        rec(initial_key(0), 0.5),
+        rec(initial_key(1), None),
+        rec(iteration_key(0), 0.3),
+        rec(iteration_key(1), 0.4),
+        rec(baseline_key("sobol", 0), 0.45),
+        rec(baseline_key("sobol", 1), None),
+        rec(baseline_key("sobol", 2), 0.1),
     ]
     res = curves_from_records(recs, obj, budget=3, methods=("ours", "sobol"))
     assert res["nominal_loss"] == pytest.approx(0.9)

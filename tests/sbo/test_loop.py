@@ -7,11 +7,13 @@ import pytest
 
 from sbo.config import LoopConfig, SearchConfig, StopConfig, TrainConfig, TuningConfig
 from sbo.evaluators import SerialEvaluator, Task
-from sbo.loop import Loop, derive_seed, initial_key
+from sbo.keys import ITERATION_PREFIX, NOMINAL, baseline_key, initial_key, iteration_key
+from sbo.loop import Loop
 from sbo.problem import Outcome
 from sbo.problems import FailingRegion, LandingLike, NaNRegion, Quadratic
+from sbo.proposal import derive_seed
 from sbo.result import Result
-from sbo.store import Store, fingerprint_of
+from sbo.store import MEMORY, Store, fingerprint_of
 from sbo.surrogate import HyperParams
 
 
@@ -42,7 +44,7 @@ def test_finds_quadratic_optimum():
     assert res.best.loss <= 1e-3
     x = np.array(list(res.best.inputs.values()))
     np.testing.assert_allclose(x, p.optimum, atol=0.04)
-    assert res.best.key.startswith("iter/")  # found by the surrogate, not the initial design
+    assert res.best.key.startswith(ITERATION_PREFIX)  # found by the surrogate, not the design
 
 
 def test_finds_landing_like_optimum_13d():
@@ -60,7 +62,7 @@ def test_finds_landing_like_optimum_13d():
     assert res.nominal.loss > 0.5
     assert res.best.loss < 0.1  # the optimum is 0
     assert res.best.loss < 0.5 * init_best  # the surrogate iterations did the work
-    assert res.best.key.startswith("iter/")
+    assert res.best.key.startswith(ITERATION_PREFIX)
 
 
 def test_stop_max_iterations():
@@ -133,12 +135,12 @@ def test_ask_tell_protocol():
     p = Quadratic()
     loop = Loop(p, config=fast(n_initial=16, max_iterations=2))
     tasks = loop.ask()
-    assert [t.key for t in tasks] == ["nominal"] + [initial_key(i) for i in range(16)]
+    assert [t.key for t in tasks] == [NOMINAL] + [initial_key(i) for i in range(16)]
     assert loop.ask() == tasks  # asking again before telling repeats the batch
     for t in reversed(tasks):  # completion order does not matter
         loop.tell(t, p.evaluate(np.array(t.x)))
     (t0,) = loop.ask()
-    assert t0.key == "iter/000000" and loop.ask() == [t0]
+    assert t0.key == iteration_key(0) and loop.ask() == [t0]
     assert np.all(np.array(t0.x) >= p.bounds[:, 0]) and np.all(np.array(t0.x) <= p.bounds[:, 1])
     loop.tell(t0, p.evaluate(np.array(t0.x)))
     with pytest.raises(ValueError, match="already told"):
@@ -296,7 +298,7 @@ def test_loop_ignores_baseline_records_in_a_shared_store(tmp_path):
         x = tuple(float(v) for v in problem.bounds.mean(axis=1))
         store.add(
             EvaluationRecord(
-                key="baseline/sobol/000000",
+                key=baseline_key("sobol", 0),
                 run_id="default",
                 iteration=0,
                 source="baseline",
@@ -311,3 +313,20 @@ def test_loop_ignores_baseline_records_in_a_shared_store(tmp_path):
         loop = Loop(problem, store=store)
         assert loop.records == []
         assert loop.best_record() is None
+
+
+def test_without_a_store_the_loop_uses_an_in_memory_store_with_the_same_result(tmp_path):
+    cfg = fast(n_initial=16, max_iterations=3, tuning=TuningConfig(n_trials=2), retune_every=2)
+    loop = Loop(Quadratic(), config=cfg, evaluator=SerialEvaluator())
+    assert isinstance(loop.store, Store) and loop.store.in_memory and loop.run_id == "default"
+    mem = loop.run()
+    with Store(tmp_path / "s.sqlite", fingerprint=fingerprint_of(Quadratic())) as store:
+        filed = run(Quadratic(), cfg, store)
+        assert loop.store.digest() == store.digest()  # same records (wall times aside)
+        assert [r.seq for r in loop.store.records()] == [r.seq for r in store.records()]
+        for key in ("stop_reason", "hyper/latest", "config", "objective"):
+            assert loop.store.get_meta(key) == store.get_meta(key)
+    assert mem.decisions() == filed.decisions()
+    with Store(MEMORY) as shared:  # an explicit in-memory store is just a store
+        Loop(Quadratic(), config=cfg, store=shared, evaluator=SerialEvaluator()).run()
+        assert shared.digest() == loop.store.digest()
