@@ -27,8 +27,11 @@ import numpy as np
 
 from twin.constants import CONTROL_EVERY, FDM_DT_S, KT_PER_FPS
 from twin.disturbances import Disturbances
+from twin.flex import FlexMode
+from twin.guidance import Tracker
 from twin.limits import (
     ROLLOUT_S,
+    FlightLimits,
     check_limits,
     final_status,
     ground_contact,
@@ -37,14 +40,17 @@ from twin.limits import (
     sink_rate_check,
     structure_strike,
 )
-from twin.sensing import SensedState
-from twin.setup import FlightSetup
+from twin.sensing import Sensors
+from twin.setup import Bindings, FlightSetup
+from twin.slosh import Slosh
+from twin.state import SensedState
 from twin.touchdown import LOG_COLUMNS, FlightLog, Touchdown
 from twin.vehicle import Vehicle
 
 __all__ = ["fly", "ROLLOUT_S", "sink_limit_fps"]
 
 _R2D = 180.0 / math.pi
+_FPS_PER_KT = 1.0 / KT_PER_FPS
 
 
 def fly(
@@ -89,6 +95,47 @@ def fly(
 
 class _Flight(FlightSetup):
     """The loop of one flight (one fresh FGFDMExec, built by :meth:`FlightSetup.start`)."""
+
+    def start(self) -> None:
+        """Build the trimmed FDM and everything the loop uses, once per flight.
+
+        Sets ``fdm``, ``b`` (:class:`Bindings`), ``tracker``, ``sensors``, ``limits``, the
+        reusable ``sensed`` record, and the loop's bookkeeping (status, touchdown, bounce).
+        """
+        ref = self.reference
+        dist = self.dist
+        fdm = self.fdm = self._init_fdm()
+        flex = FlexMode(dist.flex_params) if dist.flex else None
+        slosh = Slosh(dist.slosh_params) if dist.slosh else None
+        _, de0 = self._trim(fdm, flex, slosh)
+        # steady wind (set after the initial conditions: run_ic resets it); runway heading north
+        fdm["atmosphere/wind-north-fps"] = -dist.headwind_kt * _FPS_PER_KT
+        fdm["atmosphere/wind-east-fps"] = dist.crosswind_kt * _FPS_PER_KT
+        dt_c = FDM_DT_S * CONTROL_EVERY
+        self.tracker = Tracker(ref, dt_c, de0)
+        self.b = Bindings(fdm, self.geo)
+        self.sensors = Sensors(
+            self.b,
+            self.geo,
+            self.x_cg0,
+            flex,
+            slosh,
+            notch_hz=dist.flex_params.freq_hz,
+            lift_scale=self.vehicle.lift,
+            dt_s=dt_c,
+        )
+        self.limits = FlightLimits.for_flight(ref, self.weight_lb)
+        self.sensed = SensedState()
+        self.rows: list[tuple[float, ...]] | None = [] if self.log else None
+        self.status, self.reason = "", ""
+        self.t = 0.0  # time of the last control cycle, s
+        self.nz_max = -math.inf
+        self.td: dict[str, float] | None = None  # state at the first main-gear contact
+        self.t_td = 0.0
+        self.air_steps = 0  # FDM steps with no main gear on the ground since touchdown
+        self.bounced = False
+        self.gear_written = 0.0  # last gear and speedbrake commands written to the FDM
+        self.sb_written = math.nan
 
     def run(self) -> Touchdown:
         """Fly to the end (a limit, or ``ROLLOUT_S`` after touchdown) and return the result."""

@@ -32,30 +32,19 @@ h_final_flare the pitch-rate command is limited so that the attitude stays below
 from __future__ import annotations
 
 import math
-from enum import IntEnum
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from twin.constants import G_FPS2
+from twin.phases import PHASES, Phase
 
 if TYPE_CHECKING:
-    from twin.sensing import SensedState
+    from twin.state import SensedState
 
 __all__ = ["Phase", "PHASES", "SampledReference", "Tracker"]
 
 
-class Phase(IntEnum):
-    """Guidance phase (the flight log's ``phase`` column holds its value)."""
-
-    STEEP = 0  #: steep glide, h_ref(x) tracking, speedbrake holds qbar_ref
-    FLARE = 1  #: pull-up circle, exponential and shallow glide (x past x_flare)
-    FINAL_FLARE = 2  #: below h_final_flare: hdot = hdot_final - h / tau
-    ROLLOUT = 3  #: main gear down: pitch-attitude hold
-
-
-#: Phase names by value.
-PHASES = tuple(p.name.lower() for p in Phase)
 # Members as module globals: ``Phase.X`` is a slow class-attribute lookup in 3.11.
 _STEEP, _FLARE, _FINAL_FLARE, _ROLLOUT = Phase
 

@@ -21,10 +21,10 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
-from twin.guidance import Phase
+from twin.phases import Phase
 
 if TYPE_CHECKING:
-    from twin.sensing import SensedState
+    from twin.state import SensedState
 
 __all__ = [
     "FlightLimits",

@@ -1,6 +1,6 @@
-"""What the flight software sees each 25 Hz cycle: the sensed-state record and the sensors.
+"""The twin's sensors: the JSBSim state into the sensed-state record, flex and slosh stepped.
 
-:class:`Sensors` reads the JSBSim state into a :class:`SensedState` (true values, the height,
+:class:`Sensors` reads the JSBSim state into a :class:`~twin.state.SensedState` (true values, the height,
 x and sink rate referred to the main gear, ALIP's reference point), then steps the structural
 modes (flex, slosh) and forms the two signals they corrupt: the gyro pitch rate and the blended
 load factor, each through a bending notch filter.
@@ -15,11 +15,12 @@ from twin import guidance
 from twin.constants import G_FPS2, ModelGeometry
 from twin.flex import FlexMode, NotchFilter
 from twin.slosh import Slosh
+from twin.state import SensedState
 
 if TYPE_CHECKING:
     from twin.setup import Bindings
 
-__all__ = ["SensedState", "Sensors"]
+__all__ = ["Sensors"]
 
 #: WGS-84 radii of curvature at the equator, ft: meridional M (runway x from latitude) and
 #: prime-vertical N (cross-track y from longitude).
@@ -29,64 +30,6 @@ N_FT = 6378137.0 / 0.3048
 _sin = math.sin
 _cos = math.cos
 _hypot = math.hypot
-
-
-class SensedState:
-    """State of one control cycle, updated in place (a slotted record: cheap at 25 Hz).
-
-    Attributes (all float)
-    ----------------------
-    t_s : flight time, s.
-    x_ft, h_ft : main-gear runway x (past the threshold) and height above the runway, ft.
-    y_ft : cross-track offset of the CG (east +), ft.
-    h_cg_ft : CG height above the runway, ft.
-    hdot_fps, hdot_gear_fps : vertical speed of the CG and of the main gear, ft/s (up +).
-    ydot_fps : cross-track (east) speed, ft/s.
-    vg_fps, vt_fps : horizontal ground speed and true airspeed, ft/s.
-    keas, qbar_psf : equivalent airspeed, kt, and dynamic pressure, psf.
-    gamma_rad, theta_rad, phi_rad : flight-path angle, pitch and bank, rad.
-    alpha_deg, beta_rad : angle of attack, deg, and sideslip, rad.
-    p_rad_s, q_rad_s, r_rad_s : body rates, rad/s (true).
-    nz_g : normal load factor at the CG, g (true).
-    q_sensed_rad_s : gyro pitch rate with bending, notch-filtered, rad/s.
-    nz_sensed_g : load factor blended ``guidance.NZ_LEAD_FT`` ahead, with bending, notch-filtered, g.
-    """
-
-    __slots__ = (
-        "t_s",
-        "x_ft",
-        "h_ft",
-        "y_ft",
-        "h_cg_ft",
-        "hdot_fps",
-        "hdot_gear_fps",
-        "ydot_fps",
-        "vg_fps",
-        "vt_fps",
-        "keas",
-        "qbar_psf",
-        "gamma_rad",
-        "theta_rad",
-        "phi_rad",
-        "alpha_deg",
-        "beta_rad",
-        "p_rad_s",
-        "q_rad_s",
-        "r_rad_s",
-        "nz_g",
-        "q_sensed_rad_s",
-        "nz_sensed_g",
-    )
-
-    def __init__(self, **values: float) -> None:
-        for name in self.__slots__:
-            setattr(self, name, values.pop(name, 0.0))
-        if values:
-            raise TypeError(f"SensedState has no field(s) {sorted(values)}")
-
-    def __repr__(self) -> str:
-        body = ", ".join(f"{n}={getattr(self, n)!r}" for n in self.__slots__)
-        return f"SensedState({body})"
 
 
 class Sensors:

@@ -1,9 +1,8 @@
 """Set-up of one twin flight: a fresh, silent JSBSim instance, perturbations and a trimmed start.
 
-Everything the flight loop needs is built here once per flight (:meth:`FlightSetup.start`):
-the FDM, the trimmed state, the :class:`Bindings` to the JSBSim property nodes, the
-:class:`~twin.sensing.Sensors`, the :class:`~twin.guidance.Tracker` and the
-:class:`~twin.limits.FlightLimits`.
+:class:`FlightSetup` builds the FDM (model, aero scales, weight, turbulence) and trims it;
+:class:`Bindings` holds the JSBSim property nodes the loop reads and writes, looked up once
+per flight.
 
 The vehicle starts on the steep glide at the reference's start point (main gear at h_start) at
 qbar_ref, with angle of attack and elevon trimmed (lift = W cos(gamma), Cm = 0 about the CG).  The
@@ -20,7 +19,6 @@ from typing import Any
 
 import aircraft
 from twin.constants import (
-    CONTROL_EVERY,
     FDM_DT_S,
     KT_PER_FPS,
     RHO0_SLUG_FT3,
@@ -29,9 +27,6 @@ from twin.constants import (
 )
 from twin.disturbances import TURBULENCE_LEVELS, TURBULENCE_WIND_20FT_KT, Disturbances
 from twin.flex import FlexMode
-from twin.guidance import Tracker
-from twin.limits import FlightLimits
-from twin.sensing import SensedState, Sensors
 from twin.slosh import Slosh
 from twin.vehicle import Vehicle
 
@@ -188,7 +183,7 @@ class Bindings:
 
 
 class FlightSetup:
-    """FDM creation, perturbations, trim and the per-flight objects (the base of the loop)."""
+    """FDM creation, perturbations and trim (the base of the flight loop)."""
 
     def __init__(self, reference: Any, vehicle: Vehicle, dist: Disturbances, log: bool) -> None:
         self.reference = reference
@@ -295,44 +290,3 @@ class FlightSetup:
                 fdm["aero/qbar-psf"], self.geo.wing_area_ft2, self.geo.chord_ft
             )
         fdm["external_reactions/flexslosh/magnitude-lbsft"] = m_ext
-
-    def start(self) -> None:
-        """Build the trimmed FDM and everything the loop uses (attributes, see below).
-
-        Sets ``fdm``, ``b`` (:class:`Bindings`), ``tracker``, ``sensors``, ``limits``, the
-        reusable ``sensed`` record, and the loop's bookkeeping (status, touchdown, bounce).
-        """
-        ref = self.reference
-        dist = self.dist
-        fdm = self.fdm = self._init_fdm()
-        flex = FlexMode(dist.flex_params) if dist.flex else None
-        slosh = Slosh(dist.slosh_params) if dist.slosh else None
-        _, de0 = self._trim(fdm, flex, slosh)
-        # steady wind (set after the initial conditions: run_ic resets it); runway heading north
-        fdm["atmosphere/wind-north-fps"] = -dist.headwind_kt * _FPS_PER_KT
-        fdm["atmosphere/wind-east-fps"] = dist.crosswind_kt * _FPS_PER_KT
-        dt_c = FDM_DT_S * CONTROL_EVERY
-        self.tracker = Tracker(ref, dt_c, de0)
-        self.b = Bindings(fdm, self.geo)
-        self.sensors = Sensors(
-            self.b,
-            self.geo,
-            self.x_cg0,
-            flex,
-            slosh,
-            notch_hz=dist.flex_params.freq_hz,
-            lift_scale=self.vehicle.lift,
-            dt_s=dt_c,
-        )
-        self.limits = FlightLimits.for_flight(ref, self.weight_lb)
-        self.sensed = SensedState()
-        self.rows: list[tuple[float, ...]] | None = [] if self.log else None
-        self.status, self.reason = "", ""
-        self.t = 0.0  # time of the last control cycle, s
-        self.nz_max = -math.inf
-        self.td: dict[str, float] | None = None  # state at the first main-gear contact
-        self.t_td = 0.0
-        self.air_steps = 0  # FDM steps with no main gear on the ground since touchdown
-        self.bounced = False
-        self.gear_written = 0.0  # last gear and speedbrake commands written to the FDM
-        self.sb_written = math.nan
