@@ -1,0 +1,125 @@
+"""Guidance and DAP on a sensed-state record, without JSBSim: phases, references, commands."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from tests.twin.conftest import nominal_reference
+from twin.guidance import Tracker
+from twin.phases import Phase
+from twin.state import SensedState
+
+DT = 0.04
+
+
+def at(fn, x_ft: float) -> float:
+    """A reference sampler (vectorised, 1-element array for a scalar) at one x."""
+    return float(np.ravel(fn(x_ft))[0])
+
+
+def on_path(ref, x_ft: float, **over: float) -> SensedState:
+    """State exactly on the reference at x (wings level, centre line, 1 g along the path)."""
+    gamma = math.radians(at(ref.flight_path_deg, x_ft))
+    keas = at(ref.speed_keas, x_ft)
+    v = keas / 0.5924838  # sea level: true = equivalent airspeed, ft/s
+    values = dict(
+        x_ft=x_ft,
+        h_ft=at(ref.altitude_ft, x_ft),
+        hdot_fps=v * math.cos(gamma) * math.tan(gamma),
+        vg_fps=v * math.cos(gamma),
+        vt_fps=v,
+        keas=keas,
+        qbar_psf=0.5 * 0.0023768924 * v * v,
+        gamma_rad=gamma,
+        theta_rad=gamma + math.radians(5.0),
+        nz_g=math.cos(gamma),
+        nz_sensed_g=math.cos(gamma),
+    )
+    values.update(over)
+    return SensedState(**values)
+
+
+@pytest.fixture(scope="module")
+def ref():
+    return nominal_reference()
+
+
+def test_on_the_steep_glide_the_commands_hold_the_reference(ref):
+    tr = Tracker(ref, DT, 3.0)
+    x = float(ref.x_start_ft) + 1000.0
+    s = on_path(ref, x)
+    elevon, sb, gear, ail, rud = tr.update(s)
+    assert tr.phase is Phase.STEEP
+    assert tr.h_ref == pytest.approx(s.h_ft, abs=0.05)  # 2 ft grid, linear interpolation
+    assert tr.hdot_ref == pytest.approx(s.hdot_fps, rel=1e-3)
+    assert tr.keas_ref == pytest.approx(s.keas, abs=0.01)
+    # no path error: the load-factor command is the 1 g of the straight glide
+    assert tr.nz_cmd == pytest.approx(math.cos(s.gamma_rad), abs=2e-3)
+    assert sb == pytest.approx(at(ref.speedbrake_deg, x), abs=0.01)  # no speed error
+    assert gear == 0.0
+    assert ail == 0.0 and rud == 0.0  # wings level on the centre line
+    assert elevon == pytest.approx(3.0, abs=0.1)  # the trim, as the rate error is ~0
+
+
+def test_below_the_path_pulls_up_and_too_fast_opens_the_speedbrake(ref):
+    x = float(ref.x_start_ft) + 1000.0
+    nominal = Tracker(ref, DT, 3.0)
+    nominal.update(on_path(ref, x))
+    low = Tracker(ref, DT, 3.0)
+    s = on_path(ref, x)
+    low.update(on_path(ref, x, h_ft=s.h_ft - 100.0, keas=s.keas + 5.0))
+    assert low.nz_cmd - nominal.nz_cmd == pytest.approx(0.0048 * 100.0 + 0.00012 * 50 * DT)
+    assert low.sb_last_deg - nominal.sb_last_deg == pytest.approx(2.0 * 5.0)  # K_SB deg/kt
+
+
+def test_phases_flare_final_flare_and_rollout(ref):
+    tr = Tracker(ref, DT, 3.0)
+    x_flare = float(ref.geometry.x_flare_ft)
+    tr.update(on_path(ref, x_flare - 10.0))
+    assert tr.phase is Phase.STEEP
+    tr.update(on_path(ref, x_flare + 10.0))
+    assert tr.phase is Phase.FLARE
+    h_ff = float(ref.iloads.h_final_flare_ft)
+    tr.update(on_path(ref, x_flare + 20.0, h_ft=h_ff - 1.0))
+    assert tr.phase is Phase.FINAL_FLARE
+    # final flare: hdot reference of ALIP's law hdot_final - h / tau
+    assert tr.hdot_ref == pytest.approx(
+        float(ref.iloads.hdot_final_fps) - (h_ff - 1.0) / float(ref.tau_final_flare_s)
+    )
+    tr.touchdown(math.radians(9.0))
+    assert tr.phase is Phase.ROLLOUT
+    tr.update(on_path(ref, x_flare + 30.0, h_ft=0.5, theta_rad=math.radians(9.0)))
+    assert tr.h_ref == 0.0 and tr.hdot_ref == 0.0
+
+
+def test_gear_is_commanded_down_at_h_gear_and_stays_down(ref):
+    tr = Tracker(ref, DT, 3.0)
+    h_gear = float(ref.iloads.h_gear_ft)
+    x = float(ref.x_start_ft) + 100.0
+    assert tr.update(on_path(ref, x, h_ft=h_gear + 1.0))[2] == 0.0
+    assert tr.update(on_path(ref, x, h_ft=h_gear))[2] == 1.0
+    assert tr.update(on_path(ref, x, h_ft=h_gear + 500.0))[2] == 1.0
+
+
+def test_rollout_ignores_the_height_and_levels_the_wings(ref):
+    tr = Tracker(ref, DT, 3.0)
+    tr.touchdown(math.radians(8.0))
+    x = float(ref.touchdown.x_ft)
+    # a bounce 1000 ft high is still rollout: guidance height 0 -> gear down
+    elevon, sb, gear, ail, rud = tr.update(on_path(ref, x, h_ft=1000.0, y_ft=100.0))
+    assert gear == 1.0
+    assert ail == 0.0  # bank command 0 on the runway, whatever the offset
+    flying = Tracker(ref, DT, 3.0)
+    ail_air = flying.update(on_path(ref, float(ref.x_start_ft), y_ft=100.0))[3]
+    assert ail_air < 0.0  # right of the centre line: bank left
+
+
+def test_sampled_reference_matches_the_reference(ref):
+    tr = Tracker(ref, DT, 3.0)
+    x = np.linspace(float(ref.x_start_ft), float(ref.touchdown.x_ft), 7)
+    for xi, h in zip(x, ref.altitude_ft(x), strict=True):
+        i, f = tr.ref.index(float(xi))
+        assert tr.ref.lerp(tr.ref.h, i, f) == pytest.approx(float(h), abs=0.05)
