@@ -13,9 +13,13 @@ and do not excite it).  Outputs:
 * aeroelastic feedback: the bending rotates the elevon section by ``-phi'(x_el) eta`` (an
   equivalent elevon deflection), giving a pitching moment ``qbar S c Cm_de`` times it.
 
-Public data (vehicle-data.md 6): orbiter body bending reaches the rate gyros (S12); the FCS
-carries bending filters (S13); first fuselage bending ~5-6 Hz, wing 4-7 Hz, zeta 0.01-0.03
-[unverified].  Defaults: 4.5 Hz, zeta 0.02, generalised mass 0.25 M (uniform free-free beam).
+Public data: orbiter body bending reaches the rate gyros (NASA Shuttle Reference Manual, SRB
+rate-gyro assemblies: the SRB gyros flew first stage "because the SRBs are more rigid than the
+orbiter body"); the Shuttle FCS carries notch (bending) filters in the feedback path (Jackson,
+Draper Laboratory, AAS 96-132).  No published orbiter free-free mode data were found; order of
+magnitude (unverified): first fuselage bending ~5-6 Hz, wing 4-7 Hz, damping ratio 0.01-0.03.
+Defaults: 4.5 Hz, zeta 0.02, generalised mass 0.25 M (uniform free-free beam).  The source
+table is docs/vehicle-data.md section 6.
 """
 
 from __future__ import annotations
@@ -53,14 +57,16 @@ class FlexParams:
     gen_mass_slug : float
         Generalised mass for phi(nose) = 1, slug (0.25 x 215 klb / g for a uniform beam).
     nose_x_in, length_in : float
-        Body nose station and body length (structural x, in): Xo 238, 1290 in (vehicle-data 1).
+        Body nose station and body length (structural x, in): Xo 238, 1290 in (orbiter
+        structural stations, docs/vehicle-data.md section 1).
     rate_gyro_x_in, accel_x_in : float
         Stations of the pitch-rate gyros (aft avionics, ~Xo 1307) and of the normal
-        accelerometers (forward, ~Xo 420) [unverified stations].
+        accelerometers (forward, ~Xo 420) (unverified stations).
     aero_x_in, elevon_x_in, main_gear_x_in : float
         Load stations: AERORP, elevon hinge line (~Xo 1387), main gear.
     cm_de_per_rad : float
-        Elevon pitch effectiveness used for the aeroelastic moment (S4: -0.0090/deg).
+        Elevon pitch effectiveness used for the aeroelastic moment, per rad (-0.0090/deg,
+        Space Shuttle Ultra ``SSU_Elevon.csv``, ADDB-style tables).
     """
 
     freq_hz: float = 4.5
@@ -195,7 +201,8 @@ class NotchFilter:
     """Discrete bending (notch) filter for a sensed signal, Tustin with pre-warping.
 
     ``H(s) = (s^2 + w^2) / (s^2 + 2 zeta_d w s + w^2)``: removes the bending frequency ``w`` from
-    the gyro / accelerometer signals (the Shuttle FCS carried such filters, vehicle-data.md S13)
+    the gyro / accelerometer signals (the Shuttle FCS carried such filters: Jackson, Draper
+    Laboratory, AAS 96-132)
     at ~5 deg of phase lag at the rigid-body loop frequencies (~3 rad/s).
     """
 

@@ -1,7 +1,7 @@
 """Shuttle A/L-style guidance and flight control for the twin (runs at the 25 Hz DAP rate).
 
-Outer loop (after the Space Shuttle autoland guidance, SSV ``AutolandGuidance`` ALGNCZ, the
-normal-acceleration command of the A/L guidance), all in g:
+Outer loop (after the Space Shuttle approach-and-landing autoland guidance, SSV
+``AutolandGuidance`` ALGNCZ, its normal-acceleration command), all in g:
 
 * steep glide (h > h_flare):   dnz = 0.024 HDOTER + 0.0048 sat(HERR, 300) + int 0.00012 sat(HERR, 50)
 * flare, exponential, shallow glide (h_final_flare < h <= h_flare): the same gains plus the
@@ -22,11 +22,16 @@ slope both grow with qbar); ``Q0_PSF`` is the design point.
 
 Speed: the speedbrake holds the reference speed (qbar_ref) on the steep glide around ALIP's
 equilibrium setting (PI, after SSV ALGSBC 65 deg + K (EAS - 300)); below h_flare it follows
-ALIP's schedule open loop, joined from the last closed-loop setting by a ramp at ALIP's rate.  Gear: commanded down at h_gear.  Lateral: wings level on the centre
-line, phi_c = -0.07 deg/ft (y + 5 s ydot) (SSV ALGPHIC shape), aileron PD on roll, rudder yaw
+ALIP's schedule open loop, joined from the last closed-loop setting by a ramp at ALIP's rate.
+Gear: commanded down at h_gear.  Lateral: wings level on the centre line, phi_c = -0.07 deg/ft (y + 5 s ydot) (SSV ALGPHIC shape), aileron PD on roll, rudder yaw
 damper with sideslip feedback.  After main-gear contact: pitch-attitude hold.  Below
 h_final_flare the pitch-rate command is limited so that the attitude stays below
 ``THETA_MAX_DEG`` (tail-scrape protection: the body flap touches at ~15 deg).
+
+:meth:`Tracker.update` takes one :class:`~twin.state.SensedState` per cycle and runs, in
+order: the phase logic (:class:`~twin.phases.Phase`), the outer loop (:meth:`Tracker._path_dnz`),
+the pitch DAP (:meth:`Tracker._pitch_dap`), the speedbrake and gear, and the lateral loops
+(:meth:`Tracker._lateral`).
 """
 
 from __future__ import annotations
@@ -130,7 +135,8 @@ class SampledReference:
 class Tracker:
     """Guidance + DAP state for one flight. Call :meth:`update` every control cycle.
 
-    The loops below are written out flat (no helper per gain): they run 25 times a second.
+    The gains are module globals read at call time (tests patch them).  The steps are written
+    out flat, without small helpers: they run 25 times a second.
     """
 
     def __init__(self, reference: Any, dt_s: float, elevon_trim_deg: float) -> None:

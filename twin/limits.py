@@ -67,8 +67,10 @@ _ROLLOUT = Phase.ROLLOUT
 def sink_limit_fps(weight_lb: float) -> float:
     """Structural main-gear sink-rate limit, ft/s: 9.6 up to 211 klb, ~6 at 240 klb.
 
-    Orbiter-class main-gear limits: 9.6 ft/s at landing weights up to 211,000 lb, falling
-    linearly to the 6 ft/s floor at 240,000 lb.
+    Orbiter-class main-gear limits: 9.6 ft/s at landing weights up to 211,000 lb (the nominal
+    end-of-mission weight limit, JSC-07700 Vol. X via the Smithsonian NASM transcription),
+    falling linearly to a 6 ft/s floor at 240,000 lb (unverified; the generic FAR landing
+    design sink rate is 10 ft/s).  Table: docs/vehicle-data.md, gear section.
 
     Examples
     --------

@@ -13,9 +13,12 @@ between the real and the rigid reaction:
 * force on the vehicle at the tank, body x:  F_x = -m1 xi''            (lbf),
 * pitching moment of the displaced mass:     M_y = -xi m1 g n_z       (lb ft, nose up +).
 
-Numbers (vehicle-data.md 7): residual OMS/RCS propellant ~1-2.5 klb at landing; OMS tank
-longitudinal mode 0.29-0.65 Hz with the screen bulkhead limiting the length to ~1.2 m; at low
-fill nearly all liquid participates (m1/m -> 0.8); damping with screens/galleries 0.01-0.05.
+Numbers: residual OMS/RCS propellant ~1-2.5 klb at landing (NASA Shuttle Reference Manual, OMS
+propellant storage and gauging); OMS tank longitudinal mode 0.29-0.65 Hz with the screen
+bulkhead limiting the length to ~1.2 m, and at low fill nearly all liquid participates
+(m1/m -> 0.8) (pendulum analogues of NASA SP-106, Abramson 1966, and Dodge 2000, "The New
+Dynamic Behavior of Liquids in Moving Containers", SwRI); damping with screens/galleries
+0.01-0.05 (unverified).  Derivation: docs/vehicle-data.md section 7.
 Defaults: m1 = 2,000 lb, 0.45 Hz at 1 g, zeta 0.02.
 """
 

@@ -11,7 +11,8 @@ __all__ = ["Vehicle", "SCALE_RANGE", "WEIGHT_RANGE_LB"]
 
 #: Allowed range of each multiplicative aero scale.
 SCALE_RANGE = (0.5, 1.5)
-#: Allowed landing weight, lb (orbiter-class: 200-230 klb typical, vehicle-data.md 1).
+#: Allowed landing weight, lb (orbiter-class: 200-230 klb typical; nominal end-of-mission limit
+#: 211 klb, JSC-07700 Vol. X as transcribed by the Smithsonian NASM).
 WEIGHT_RANGE_LB = (180_000.0, 250_000.0)
 
 
