@@ -22,7 +22,7 @@ import numpy as np
 
 def overhead(n_points: int, reps: int, hyper=None) -> dict[str, float]:
     from sbo.config import LoopConfig
-    from sbo.problems import LandingLike
+    from sbo.problems.analytic import LandingLike
     from sbo.search import InputSearch, sobol
     from sbo.surrogate import Surrogate
 
@@ -90,7 +90,7 @@ def main() -> None:
     rows = [(n, "default", None) for n in (400, 500)]
     if args.tuned:
         from sbo.config import LoopConfig
-        from sbo.problems import LandingLike
+        from sbo.problems.analytic import LandingLike
         from sbo.search import sobol
         from sbo.tuning import tune
 
@@ -114,7 +114,7 @@ def main() -> None:
 
         problem, label = LandingProblem(), "landing (ALIP + twin)"
     else:
-        from sbo.problems import LandingLike
+        from sbo.problems.analytic import LandingLike
 
         problem, label = LandingLike(delay_s=args.delay), f"landing-like, {args.delay} s sleep"
     print(f"\n## evaluation throughput ({label}; {args.tasks} tasks)\n")

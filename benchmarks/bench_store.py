@@ -21,7 +21,7 @@ import time
 from pathlib import Path
 
 from sbo.evaluators import ProcessEvaluator, SerialEvaluator, Task
-from sbo.problems import Quadratic
+from sbo.problems.analytic import Quadratic
 from sbo.store import EvaluationRecord, Store
 
 

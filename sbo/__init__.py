@@ -14,9 +14,10 @@ from typing import Any
 #: every worker process, CLI ``--help``, ...) should not pay for. There are no import cycles to
 #: hide here: every module below imports only modules beneath it, never :mod:`sbo` itself.
 _EXPORTS: dict[str, str] = {
-    "STATUSES": "sbo.problem",
-    "Outcome": "sbo.problem",
-    "Problem": "sbo.problem",
+    "CORE_STATUSES": "sbo.problems.protocol",
+    "STATUSES": "sbo.problems.protocol",
+    "Outcome": "sbo.problems.protocol",
+    "Problem": "sbo.problems.protocol",
     "Objective": "sbo.objective",
     "Surrogate": "sbo.surrogate",
     "InputSearch": "sbo.search",
@@ -28,8 +29,9 @@ _EXPORTS: dict[str, str] = {
     "LoopConfig": "sbo.config",
     "Result": "sbo.result",
     "LandingProblem": "sbo.landing",
-    "CallableProblem": "sbo.plugins",
-    "CommandProblem": "sbo.plugins",
+    "CallableProblem": "sbo.problems.callable",
+    "CommandProblem": "sbo.problems.command",
+    "load_problem": "sbo.problems",
 }
 
 __all__ = sorted(_EXPORTS)

@@ -13,7 +13,7 @@ one-line message. TOML layout (every section and key optional; unknown keys are 
     [stop]       tolerances = {output = tol, ...}, patience, min_improvement, repeat_tol
     [objective]  targets = {...}, scales = {...}, weights = {...}, alpha
     [problem]    for run.problem = "module:function" or "cmd:<command>": inputs, outputs, nominal,
-                 ... (passed to :func:`sbo.plugins.load_problem`)
+                 ... (passed to :func:`sbo.problems.load_problem`)
 """
 
 from __future__ import annotations

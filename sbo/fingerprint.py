@@ -12,7 +12,7 @@ __all__ = ["canonical_json", "fingerprint_diff", "fingerprint_of", "jsonable"]
 
 
 def fingerprint_of(problem: Any, **extra: Any) -> dict[str, Any]:
-    """Fingerprint of a :class:`~sbo.problem.Problem` for :class:`~sbo.store.Store`.
+    """Fingerprint of a :class:`~sbo.problems.Problem` for :class:`~sbo.store.Store`.
 
     Parameters
     ----------

@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from sbo.objective import Objective
-from sbo.problem import STATUSES, Outcome, bounds_array
+from sbo.problems.protocol import STATUSES, Outcome, bounds_array
 
 __all__ = ["LANDING_OUTPUTS", "LandingProblem", "parse_aero", "simulation_version"]
 

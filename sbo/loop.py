@@ -44,7 +44,7 @@ from sbo.keys import (
     source_of,
 )
 from sbo.objective import Objective
-from sbo.problem import Outcome, Problem
+from sbo.problems.protocol import Outcome, Problem
 from sbo.proposal import derive_seed, search_proposal, training_data, tuned_hyper
 from sbo.records import EvaluationRecord
 from sbo.result import IterationStats, Point, Result

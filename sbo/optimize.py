@@ -24,7 +24,7 @@ __all__ = ["build_objective", "build_problem", "main"]
 
 def build_problem(plan: RunPlan) -> Any:
     """The problem named by ``run.problem`` (landing, an analytic name, or module:function)."""
-    from sbo.problems import PROBLEMS, get_problem
+    from sbo.problems.analytic import PROBLEMS, get_problem
 
     name, aero = plan.run.problem, plan.run.aero
     if name == "landing":
@@ -51,9 +51,9 @@ def build_problem(plan: RunPlan) -> Any:
         return get_problem(name)
     if ":" in name:
         try:
-            from sbo.plugins import load_problem
+            from sbo.problems import load_problem
         except ImportError as exc:
-            raise ConfigError(f"user problems need sbo.plugins: {exc}") from None
+            raise ConfigError(f"user problems need sbo.problems: {exc}") from None
         try:
             return load_problem(name, **plan.problem_config)
         except Exception as exc:  # noqa: BLE001 - any failure to load is a config error

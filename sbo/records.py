@@ -9,7 +9,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from sbo.keys import SOURCES
-from sbo.problem import STATUSES, Outcome
+from sbo.problems.protocol import STATUSES, Outcome
 
 __all__ = ["COLUMNS", "SOURCES", "EvaluationRecord", "row_to_record"]
 
@@ -44,7 +44,7 @@ class EvaluationRecord:
     outputs : tuple of float, shape (n,), or None
         Outputs (``None`` when the simulation produced none).
     status : str
-        One of :data:`sbo.problem.STATUSES`.
+        One of :data:`sbo.problems.STATUSES`.
     reason : str
         Why the status is not ``ok`` (empty otherwise).
     wall_s : float
@@ -99,7 +99,7 @@ class EvaluationRecord:
 
     @property
     def outcome(self) -> Outcome:
-        """The record as an :class:`~sbo.problem.Outcome`."""
+        """The record as an :class:`~sbo.problems.Outcome`."""
         return Outcome(y=self.outputs, status=self.status, reason=self.reason, wall_s=self.wall_s)
 
     @classmethod
@@ -113,7 +113,7 @@ class EvaluationRecord:
         x: Sequence[float],
         outcome: Outcome,
     ) -> EvaluationRecord:
-        """Build a record from the inputs and the :class:`~sbo.problem.Outcome` of a simulation."""
+        """Build a record from the inputs and the :class:`~sbo.problems.Outcome` of a simulation."""
         return cls(
             key=key,
             run_id=run_id,

@@ -33,7 +33,7 @@ import numpy as np
 
 from sbo.keys import baseline_key, baseline_prefix, is_initial_data
 from sbo.objective import Objective
-from sbo.problem import Problem
+from sbo.problems.protocol import Problem
 from sbo.records import EvaluationRecord
 from sbo.store import MEMORY, Store
 

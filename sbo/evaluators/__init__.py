@@ -1,11 +1,11 @@
 """Run simulations serially, on a pool of persistent worker processes, or on Dask.
 
-Every backend turns each :class:`Task` into exactly one :class:`~sbo.problem.Outcome` and never
+Every backend turns each :class:`Task` into exactly one :class:`~sbo.problems.Outcome` and never
 raises for a failing task:
 
 * an exception in ``problem.evaluate`` -> ``"error"`` with the exception type, text and location;
 * a return value that is not an ``Outcome`` or has the wrong number of outputs -> ``"error"``;
-* non-finite outputs -> ``"diverged"`` (done by :class:`~sbo.problem.Outcome`);
+* non-finite outputs -> ``"diverged"`` (done by :class:`~sbo.problems.Outcome`);
 * longer than ``timeout_s`` -> ``"timeout"``; the hung worker (with any processes it started) is
   killed and replaced;
 * the worker process dies (SIGKILL, segfault, OOM killer) -> the task is retried once on a fresh

@@ -1,7 +1,7 @@
 """What every evaluator backend shares: :class:`Task`, the :class:`Evaluator` protocol, the checks
 of its configuration, and :func:`evaluate_once` with the wire form of its result.
 
-:func:`evaluate_once` turns any call of ``problem.evaluate`` into an :class:`~sbo.problem.Outcome`
+:func:`evaluate_once` turns any call of ``problem.evaluate`` into an :class:`~sbo.problems.Outcome`
 (never raises), so a deterministic problem gives the same outcome on every backend.
 """
 
@@ -19,7 +19,7 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-from sbo.problem import Outcome, Problem
+from sbo.problems.protocol import Outcome, Problem, statuses_of
 
 __all__ = [
     "Evaluator",
@@ -61,7 +61,7 @@ class Task:
 
 @runtime_checkable
 class Evaluator(Protocol):
-    """Runs :class:`Task` s of a :class:`~sbo.problem.Problem`."""
+    """Runs :class:`Task` s of a :class:`~sbo.problems.Problem`."""
 
     def run(self, problem: Problem, tasks: Sequence[Task]) -> Iterator[tuple[Task, Outcome]]:
         """Yield ``(task, outcome)`` for every task as it finishes (any order); never raises
@@ -153,9 +153,10 @@ def exception_reason(exc: BaseException) -> str:
 
 
 def evaluate_once(problem: Problem, x: Sequence[float]) -> Outcome:
-    """Evaluate ``problem`` at ``x`` and always return an :class:`~sbo.problem.Outcome`.
+    """Evaluate ``problem`` at ``x`` and always return an :class:`~sbo.problems.Outcome`.
 
-    ``wall_s`` is the measured wall time unless the problem reported its own (> 0).
+    ``wall_s`` is the measured wall time unless the problem reported its own (> 0). A status the
+    problem does not declare (:func:`~sbo.problems.statuses_of`) becomes ``"error"``.
     """
     t0 = time.perf_counter()
     try:
@@ -171,6 +172,18 @@ def evaluate_once(problem: Problem, x: Sequence[float]) -> Outcome:
     if out.y is not None and n and len(out.y) != n:
         return Outcome.failure(
             "error", f"evaluate returned {len(out.y)} outputs, expected {n}: {out.y!r}", wall
+        )
+    try:
+        allowed = statuses_of(problem)
+    except ValueError as exc:
+        return Outcome.failure("error", f"invalid problem: {exc}", wall)
+    if out.status not in allowed:
+        return Outcome.failure(
+            "error",
+            f"evaluate returned status {out.status!r}, which {type(problem).__name__} does not "
+            f"declare (allowed: {', '.join(allowed)}; declare its own failure kinds in "
+            f"failure_statuses); reason: {out.reason}"[:2000],
+            wall,
         )
     return Outcome(y=out.y, status=out.status, reason=out.reason, wall_s=out.wall_s or wall)
 

@@ -29,7 +29,7 @@ from sbo.evaluators.base import (
     unpack_outcome,
 )
 from sbo.evaluators.pool import ProcessEvaluator
-from sbo.problem import Outcome, Problem
+from sbo.problems.protocol import Outcome, Problem
 
 __all__ = ["DaskEvaluator"]
 

@@ -34,7 +34,7 @@ from sbo.evaluators.base import (
     pickle_problem,
     unpack_outcome,
 )
-from sbo.problem import Outcome, Problem
+from sbo.problems.protocol import Outcome, Problem
 
 __all__ = ["ProcessEvaluator"]
 

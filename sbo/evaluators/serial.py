@@ -5,7 +5,7 @@ from __future__ import annotations
 from collections.abc import Iterator, Sequence
 
 from sbo.evaluators.base import Task, check_tasks, evaluate_once
-from sbo.problem import Outcome, Problem
+from sbo.problems.protocol import Outcome, Problem
 
 __all__ = ["SerialEvaluator"]
 

@@ -18,7 +18,7 @@ from multiprocessing.connection import Connection
 from typing import Any
 
 from sbo.evaluators.base import evaluate_once, exception_reason, pack_outcome
-from sbo.problem import Outcome
+from sbo.problems.protocol import Outcome
 
 __all__ = ["main"]
 

@@ -8,17 +8,30 @@ import numpy as np
 import pytest
 import torch
 
-from sbo.problem import STATUSES, Outcome, Problem
+from sbo.evaluators import evaluate_once
+from sbo.problems.protocol import CORE_STATUSES, Outcome, Problem, statuses_of
 
 __all__ = ["ProblemContract", "SurrogateContract"]
 
 
 class ProblemContract:
-    """What every :class:`sbo.Problem` must satisfy. Provide a ``problem`` fixture."""
+    """What every :class:`sbo.Problem` must satisfy. Provide a ``problem`` fixture.
+
+    ``working_x`` (default: the problem's ``nominal``, else the box centre) is an input where the
+    problem is expected to work: its outcome must not be ``"error"``. Override the fixture for a
+    problem whose nominal input legitimately fails.
+    """
 
     @pytest.fixture
     def problem(self) -> Problem:  # pragma: no cover - overridden
         raise NotImplementedError
+
+    @pytest.fixture
+    def working_x(self, problem) -> np.ndarray:
+        nominal = getattr(problem, "nominal", None)
+        if nominal is None:
+            nominal = np.asarray(problem.bounds, dtype=float).mean(axis=1)
+        return np.asarray(nominal, dtype=float)
 
     def test_is_problem(self, problem):
         assert isinstance(problem, Problem)
@@ -30,30 +43,41 @@ class ProblemContract:
         assert len(set(problem.input_names)) == len(problem.input_names)
         assert len(problem.output_names) >= 1
 
-    def test_evaluate_centre(self, problem):
-        x = np.asarray(problem.bounds, dtype=float).mean(axis=1)
-        out = problem.evaluate(x)
+    def test_declared_statuses_are_valid(self, problem):
+        statuses = statuses_of(problem)  # raises for a malformed failure_statuses
+        assert statuses[: len(CORE_STATUSES)] == CORE_STATUSES
+
+    def test_works_at_the_working_point(self, problem, working_x):
+        out = problem.evaluate(working_x)
         assert isinstance(out, Outcome)
-        assert out.status in STATUSES
+        assert out.status != "error", out.reason
+        assert out.status in statuses_of(problem), (out.status, out.reason)
         assert out.wall_s >= 0
         if out.ok:
             assert len(out.y) == len(problem.output_names)
             assert np.all(np.isfinite(out.y))
+        assert evaluate_once(problem, working_x).status == out.status  # as the evaluators see it
 
-    def test_deterministic(self, problem):
-        x = np.asarray(problem.bounds, dtype=float).mean(axis=1)
-        a, b = problem.evaluate(x), problem.evaluate(x)
-        assert (a.status, a.y) == (b.status, b.y)
+    def test_deterministic(self, problem, working_x):
+        a, b = problem.evaluate(working_x), problem.evaluate(working_x)
+        assert (a.status, a.y, a.reason) == (b.status, b.y, b.reason)
 
-    def test_picklable(self, problem):
+    def test_pickle_round_trip_gives_the_same_outcome(self, problem, working_x):
         clone = pickle.loads(pickle.dumps(problem))
         assert tuple(clone.input_names) == tuple(problem.input_names)
+        assert tuple(clone.output_names) == tuple(problem.output_names)
         np.testing.assert_array_equal(clone.bounds, problem.bounds)
+        a, b = problem.evaluate(working_x), clone.evaluate(working_x)
+        assert (a.status, a.y, a.reason) == (b.status, b.y, b.reason)
 
-    def test_never_raises_in_box(self, problem):
+    def test_corners_give_declared_statuses(self, problem):
         b = np.asarray(problem.bounds, dtype=float)
         for x in (b[:, 0], b[:, 1]):
-            assert problem.evaluate(x).status in STATUSES
+            out = problem.evaluate(x)  # must not raise for in-box x
+            assert isinstance(out, Outcome)
+            assert out.status in statuses_of(problem), (out.status, out.reason)
+            if out.y is not None:
+                assert len(out.y) == len(problem.output_names)
 
 
 class SurrogateContract:

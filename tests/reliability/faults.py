@@ -12,10 +12,11 @@ import signal
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import ClassVar
 
 import numpy as np
 
-from sbo.problem import Outcome
+from sbo.problems.protocol import Outcome
 
 MODES = (
     "ok",
@@ -69,6 +70,8 @@ class Faulty:
     ``sigkill_once`` remembers that it already killed its worker.
     """
 
+    #: the one failure kind beyond the core statuses that the modes produce
+    failure_statuses: ClassVar[tuple[str, ...]] = ("crashed",)
     faults: tuple[tuple[float, str], ...] = ()
     marker_dir: str = ""
     hang_s: float = 3600.0
@@ -170,7 +173,7 @@ def user_fails(x: dict[str, float]) -> dict[str, float]:
 
 # ----------------------------------------------------------------------- CLI-level problems
 
-from sbo.problems import Quadratic  # noqa: E402
+from sbo.problems.analytic import Quadratic  # noqa: E402
 
 
 def _log(event: str, x: np.ndarray) -> None:
@@ -203,6 +206,7 @@ class FaultyQuadratic(SlowQuadratic):
     """The quadratic with a band of ``x0`` for every failure kind (hang needs a --timeout)."""
 
     name = "faulty-quadratic"
+    failure_statuses = ("crashed",)
     BANDS = (
         (-1.0, -0.85, "raise"),
         (-0.85, -0.7, "nan"),

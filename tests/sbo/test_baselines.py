@@ -25,8 +25,8 @@ from sbo.baselines.curves import (
     summarize,
 )
 from sbo.keys import NOMINAL, baseline_key, initial_key, iteration_key, source_of
-from sbo.problem import Outcome
-from sbo.problems import FailingRegion, Quadratic
+from sbo.problems.analytic import FailingRegion, Quadratic
+from sbo.problems.protocol import Outcome
 from sbo.search import sobol
 from sbo.store import EvaluationRecord, Store, fingerprint_of
 

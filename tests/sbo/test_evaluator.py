@@ -186,7 +186,7 @@ def test_problem_defined_in_main_script_is_a_clear_error():
         """
         import numpy as np
         from sbo.evaluators import EvaluatorError, ProcessEvaluator, Task
-        from sbo.problem import Outcome
+        from sbo.problems.protocol import Outcome
         class Local:
             input_names, output_names, bounds = ("a",), ("y",), np.array([[0.0, 1.0]])
             def evaluate(self, x):

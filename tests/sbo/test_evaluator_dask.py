@@ -150,7 +150,7 @@ def tcp_scheduler():
 
 @pytest.mark.timeout(60)
 def test_external_tcp_scheduler_matches_serial(tcp_scheduler):
-    from sbo.problems import Quadratic
+    from sbo.problems.analytic import Quadratic
 
     problem = Quadratic()
     tasks = [Task(f"q/{i}", (-0.9 + 0.45 * i, 0.3 - 0.2 * i)) for i in range(5)]

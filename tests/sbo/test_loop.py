@@ -9,8 +9,8 @@ from sbo.config import LoopConfig, SearchConfig, StopConfig, TrainConfig, Tuning
 from sbo.evaluators import SerialEvaluator, Task
 from sbo.keys import ITERATION_PREFIX, NOMINAL, baseline_key, initial_key, iteration_key
 from sbo.loop import Loop
-from sbo.problem import Outcome
-from sbo.problems import FailingRegion, LandingLike, NaNRegion, Quadratic
+from sbo.problems.analytic import FailingRegion, LandingLike, NaNRegion, Quadratic
+from sbo.problems.protocol import Outcome
 from sbo.proposal import derive_seed
 from sbo.result import Result
 from sbo.store import MEMORY, Store, fingerprint_of
@@ -91,6 +91,8 @@ def test_stop_proposal_repeats():
 
 
 class AlwaysFails(Quadratic):
+    failure_statuses = ("crashed",)
+
     def evaluate(self, x):
         return Outcome.failure("crashed", "always")
 
@@ -290,7 +292,7 @@ def test_resume_with_failures_and_classifier_equals_uninterrupted(tmp_path):
 
 def test_loop_ignores_baseline_records_in_a_shared_store(tmp_path):
     from sbo.loop import Loop
-    from sbo.problems import get_problem
+    from sbo.problems.analytic import get_problem
     from sbo.store import EvaluationRecord, Store
 
     problem = get_problem("quadratic")

@@ -17,13 +17,13 @@ sys.path.insert(0, str(REL))
 import faults  # noqa: E402
 
 from sbo.evaluators import ProcessEvaluator, SerialEvaluator, Task  # noqa: E402
-from sbo.plugins import (  # noqa: E402
+from sbo.problems import (  # noqa: E402
     CallableProblem,
+    Problem,
     ProblemSpecError,
     load_problem,
     to_outcome,
 )
-from sbo.problem import Problem  # noqa: E402
 from sbo.store import fingerprint_of  # noqa: E402
 
 SPACE = dict(inputs={"a": [0.0, 1.0], "b": [-1.0, 1.0]}, outputs=["f", "g"])
@@ -58,7 +58,7 @@ def test_callable_problem_pickles_by_reference_and_runs_in_workers():
 
 
 def test_callable_failures_become_outcomes():
-    p = CallableProblem(faults.user_fails, **SPACE)
+    p = CallableProblem(faults.user_fails, **SPACE, failure_statuses=["crashed"])
     assert p.target == "faults:user_fails"
     outs = {a: p.evaluate(np.array([a, 0.0])) for a in (0.6, 0.45, 0.35, 0.25, 0.1)}
     assert outs[0.6].status == "error" and "ArithmeticError: user model blew up" in outs[0.6].reason
@@ -69,9 +69,18 @@ def test_callable_failures_become_outcomes():
     assert p.evaluate(np.array([0.1])).status == "error"  # wrong dimension
 
 
+def test_an_undeclared_failure_kind_is_an_error_that_says_so():
+    p = CallableProblem(faults.user_fails, **SPACE)  # "crashed" not in failure_statuses
+    out = p.evaluate(np.array([0.45, 0.0]))
+    assert out.status == "error" and "unknown status 'crashed'" in out.reason
+    assert "failure_statuses" in out.reason
+
+
 def test_to_outcome_edge_cases():
     assert to_outcome(3.5, ["f"]).y == (3.5,)
     assert to_outcome({"f": 1, "status": "bogus"}, ["f"]).status == "error"
+    declared = to_outcome({"f": 1, "status": "bogus"}, ["f"], statuses=("ok", "bogus"))
+    assert (declared.status, declared.y) == ("bogus", (1.0,))
     assert to_outcome([1, 2, 3], ["f", "g"]).reason.startswith("simulation returned 3 values")
     assert to_outcome(["x", 1], ["f", "g"]).status == "error"
     assert to_outcome([True, 1], ["f", "g"]).status == "error"
@@ -96,6 +105,9 @@ def test_to_outcome_edge_cases():
         ("faults:quad", {**SPACE, "outputs": ["f", "f"]}, "duplicate names: f"),
         ("faults:quad", {**SPACE, "nominal": {"a": 5}}, "outside the bounds for: a"),
         ("faults:quad", {**SPACE, "nominal": {"z": 0}}, "unknown inputs"),
+        ("faults:quad", {**SPACE, "failure_statuses": "crashed"}, "must be a list"),
+        ("faults:quad", {**SPACE, "failure_statuses": ["Crashed"]}, "lowercase identifiers"),
+        ("faults:quad", {**SPACE, "failure_statuses": ["ok"]}, "other than 'ok'"),
         (
             "faults:quad",
             {"input_names": ["a", "b"], "bounds": [[0, 1]], "outputs": ["f"]},
@@ -150,8 +162,11 @@ def test_command_failures_become_outcomes():
     assert "matrix singular at step 17" in fail.reason
     bad = load_problem([*CMD, "--mode", "badjson"], **SPACE).evaluate(x)
     assert bad.status == "error" and "no valid JSON" in bad.reason and "{not json" in bad.reason
-    status = load_problem([*CMD, "--mode", "status"], **SPACE).evaluate(x)
-    assert (status.status, status.reason) == ("no_touchdown", "floated past the runway")
+    status = load_problem([*CMD, "--mode", "status"], **SPACE, failure_statuses=["no_touchdown"])
+    out = status.evaluate(x)
+    assert (out.status, out.reason) == ("no_touchdown", "floated past the runway")
+    undeclared = load_problem([*CMD, "--mode", "status"], **SPACE).evaluate(x)
+    assert undeclared.status == "error" and "unknown status 'no_touchdown'" in undeclared.reason
     sig = load_problem([*CMD, "--mode", "signal"], **SPACE).evaluate(x)
     assert sig.status == "error" and "killed by signal 9" in sig.reason
     missing = load_problem(["/no/such/program"], **SPACE).evaluate(x)

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from sbo.problems import PROBLEMS, LandingLike, get_problem
+from sbo.problems.analytic import PROBLEMS, LandingLike, get_problem
 from sbo.testing import ProblemContract
 
 
@@ -71,12 +71,9 @@ class TestLandingContract(ProblemContract):
         np.testing.assert_array_equal(problem.nominal, ILoads.nominal().to_vector())
 
     def test_nominal_outcome(self, problem):
-        from sbo.problem import STATUSES
-
         out = problem.evaluate(problem.nominal)
-        assert out.status in STATUSES
-        if out.ok:
-            assert out.y[0] > 0  # sink rate positive down
+        assert out.ok, (out.status, out.reason)
+        assert out.y[0] > 0  # sink rate positive down
 
     def test_infeasible_iloads_become_infeasible(self, problem):
         from alip import ILoads, InfeasibleILoads, solve

@@ -19,7 +19,7 @@ from hypothesis import strategies as st
 
 from sbo.export import export_csv, export_parquet
 from sbo.keys import initial_key
-from sbo.problem import Outcome
+from sbo.problems.protocol import Outcome
 from sbo.store import (
     MEMORY,
     DuplicateKeyError,

@@ -6,7 +6,7 @@ import pytest
 from sbo.config import LoopConfig, SearchConfig, StopConfig, TuningConfig
 from sbo.evaluators import SerialEvaluator
 from sbo.loop import Loop
-from sbo.problems import LandingLike
+from sbo.problems.analytic import LandingLike
 from sbo.search import sobol
 
 pytestmark = pytest.mark.slow

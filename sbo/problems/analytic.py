@@ -1,6 +1,7 @@
 """Analytic test problems with known optima (cheap stand-ins for the landing simulation).
 
-Every problem implements :class:`sbo.Problem` and additionally offers
+Every problem implements :class:`sbo.Problem` (fingerprint identity ``sbo.problems.<Class>``)
+and additionally offers
 
 * ``nominal`` -- the input the "designer" starts from (shape (d,)),
 * ``default_objective()`` -- the :class:`sbo.Objective` it is meant to be optimised with,
@@ -19,7 +20,7 @@ from collections.abc import Callable
 import numpy as np
 
 from sbo.objective import Objective
-from sbo.problem import Outcome
+from sbo.problems.protocol import Outcome
 
 __all__ = [
     "PROBLEMS",
@@ -51,9 +52,20 @@ class AnalyticProblem:
     optimum: np.ndarray
     optimal_loss: float = 0.0
     default_tolerances: dict[str, float] | None = None
+    #: failure kinds beyond the core statuses that :meth:`evaluate` may return
+    failure_statuses: tuple[str, ...] = ()
 
     def __init__(self, delay_s: float = 0.0) -> None:
         self.delay_s = float(delay_s)
+
+    @property
+    def problem_id(self) -> str:
+        """Identity in store fingerprints: ``"sbo.problems.<Class>"`` for the classes here (their
+        module path before the ``sbo.problems`` package, so existing stores still resume), else
+        ``"<module>.<Class>"``."""
+        cls = type(self)
+        module = "sbo.problems" if cls.__module__ == __name__ else cls.__module__
+        return f"{module}.{cls.__qualname__}"
 
     @property
     def nominal(self) -> np.ndarray:
@@ -211,6 +223,7 @@ class FailingRegion(LandingLike):
     """:class:`LandingLike` whose evaluations fail (status ``crashed``) where ``u_0 > 0.8``."""
 
     name = "landing-like-failing"
+    failure_statuses = ("crashed",)
 
     def evaluate(self, x: np.ndarray) -> Outcome:
         u0 = (x[0] - self.bounds[0, 0]) / (self.bounds[0, 1] - self.bounds[0, 0])

@@ -1,7 +1,7 @@
-"""An external program as a :class:`~sbo.problem.Problem`: :class:`CommandProblem`.
+"""An external program as a :class:`~sbo.problems.protocol.Problem`: :class:`CommandProblem`.
 
 The program reads the inputs as a JSON object (stdin or a temporary file) and prints its outputs
-as JSON; what it may print, and how failures become outcomes, is described in :mod:`sbo.plugins`.
+as JSON; what it may print, and how failures become outcomes, is described in :mod:`sbo.problems`.
 It runs in its own process group, so a timeout kills it and everything it started.
 """
 
@@ -22,8 +22,8 @@ from typing import Any
 
 import numpy as np
 
-from sbo.plugins import ProblemSpecError, _is_seq, _Space, to_outcome
-from sbo.problem import Outcome
+from sbo.problems.protocol import Outcome, statuses_of
+from sbo.problems.spec import ProblemSpecError, Space, is_sequence, to_outcome
 
 __all__ = ["CommandProblem"]
 
@@ -36,7 +36,7 @@ def _argv(command: str | Sequence[str]) -> list[str]:
             argv = shlex.split(command)
         except ValueError as exc:
             raise ProblemSpecError(f"cannot parse command {command!r}: {exc}") from exc
-    elif _is_seq(command):
+    elif is_sequence(command):
         argv = [str(a) for a in command]
     else:
         raise ProblemSpecError(f"command must be a string or a list of arguments, got {command!r}")
@@ -70,7 +70,7 @@ def _parse_json_output(stdout: str) -> Any:
         return json.loads(lines[-1])  # allow log lines before the final JSON line
 
 
-class CommandProblem(_Space):
+class CommandProblem(Space):
     """An external program as a Problem.
 
     The inputs are sent as a JSON object ``{"name": value, ...}``: on stdin
@@ -82,8 +82,8 @@ class CommandProblem(_Space):
     ----------
     command : str or sequence of str
         Command line (``shlex``-split when a string; no shell).
-    inputs, input_names, bounds, outputs, output_names, nominal, problem_id
-        As for :class:`CallableProblem`.
+    inputs, input_names, bounds, outputs, output_names, nominal, problem_id, failure_statuses
+        As for :class:`~sbo.problems.callable.CallableProblem`.
     input_mode : {"stdin", "file"}
     timeout_s : float, optional
         Kill the command (and its process group) after this long -> ``"timeout"``.
@@ -104,12 +104,15 @@ class CommandProblem(_Space):
         output_names: Sequence[str] | None = None,
         nominal: Any = None,
         problem_id: str | None = None,
+        failure_statuses: Sequence[str] | None = None,
         input_mode: str = "stdin",
         timeout_s: float | None = None,
         cwd: str | None = None,
         env: Mapping[str, str] | None = None,
     ) -> None:
-        self._init_space(inputs, input_names, bounds, outputs, output_names, nominal)
+        self._init_space(
+            inputs, input_names, bounds, outputs, output_names, nominal, failure_statuses
+        )
         self.argv = _argv(command)
         if input_mode not in ("stdin", "file"):
             raise ProblemSpecError(f"input_mode must be 'stdin' or 'file', got {input_mode!r}")
@@ -197,7 +200,7 @@ class CommandProblem(_Space):
                 f"stderr: {_tail(stderr)}",
                 wall,
             )
-        return to_outcome(result, self.output_names, wall)
+        return to_outcome(result, self.output_names, wall, statuses_of(self))
 
     def __repr__(self) -> str:
         return f"CommandProblem({shlex.join(self.argv)!r}, inputs={list(self.input_names)})"
