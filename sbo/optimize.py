@@ -28,23 +28,9 @@ def build_problem(plan: RunPlan) -> Any:
 
     name, aero = plan.run.problem, plan.run.aero
     if name == "landing":
-        from sbo.landing import LandingProblem, parse_aero
+        from sbo.landing import build_landing_problem
 
-        try:
-            scales = parse_aero(aero) if aero else None
-        except ValueError as exc:
-            raise ConfigError(str(exc)) from None
-        try:
-            vehicle = None
-            if scales:
-                import twin
-
-                vehicle = twin.Vehicle().perturbed(**scales)
-            return LandingProblem(vehicle=vehicle)
-        except ImportError as exc:
-            raise ConfigError(f"the landing problem needs alip and twin: {exc}") from None
-        except ValueError as exc:  # e.g. a scale factor outside the twin's range
-            raise ConfigError(f"--aero {aero}: {exc}") from None
+        return build_landing_problem(aero)
     if aero:
         raise ConfigError(f"--aero applies to --problem landing only, not {name!r}")
     if name in PROBLEMS:

@@ -19,6 +19,13 @@ from collections.abc import Callable
 
 import numpy as np
 
+from sbo.landing.spec import (
+    LANDING_OUTPUTS,
+    LANDING_SCALES,
+    LANDING_TARGETS,
+    LANDING_TOLERANCES,
+    LANDING_WEIGHTS,
+)
 from sbo.objective import Objective
 from sbo.problems.protocol import Outcome
 
@@ -153,7 +160,7 @@ def _landing_like_coefficients() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 class LandingLike(AnalyticProblem):
     """13 inputs, 3 outputs shaped like the landing problem, with a known zero-loss optimum.
 
-    Inputs are the 13 i-load names with their DESIGN.md boxes; with ``u`` the input normalised
+    Inputs are the 13 i-load names with the wide original design boxes (wider than ILoads.bounds()); with ``u`` the input normalised
     to [0, 1] and ``u*`` a fixed interior point, sink rate and velocity are
     ``y_i = t_i + s_i * (A_i . (u - u*) + B_i . sin(pi (u - u*))^2)`` and downrange is
     ``t_3 - s_3 * sum_j c_j (u_j - u*_j)^2`` -- it reaches its target only at ``u*`` (as in the
@@ -177,7 +184,7 @@ class LandingLike(AnalyticProblem):
         "hdot_final_fps",
         "h_gear_ft",
     )
-    output_names = ("sink_rate_fps", "horizontal_velocity_kt", "downrange_ft")
+    output_names = LANDING_OUTPUTS
     bounds = np.array(
         [
             [230, 350],
@@ -196,14 +203,10 @@ class LandingLike(AnalyticProblem):
         ],
         dtype=float,
     )
-    targets = (2.0, 195.0, 2500.0)
-    scales = (0.5, 5.0, 500.0)
-    weights = (2.0, 1.0, 0.1)
-    default_tolerances = {
-        "sink_rate_fps": 0.25,
-        "horizontal_velocity_kt": 2.0,
-        "downrange_ft": 250.0,
-    }
+    targets = tuple(LANDING_TARGETS[n] for n in LANDING_OUTPUTS)
+    scales = tuple(LANDING_SCALES[n] for n in LANDING_OUTPUTS)
+    weights = tuple(LANDING_WEIGHTS[n] for n in LANDING_OUTPUTS)
+    default_tolerances = dict(LANDING_TOLERANCES)
 
     def __init__(self, delay_s: float = 0.0) -> None:
         super().__init__(delay_s)

@@ -2,7 +2,9 @@
 
 * no import cycles between the modules of ``alip``, ``twin`` and ``sbo``, counting every import
   statement wherever it stands (module level, inside functions, under ``TYPE_CHECKING``);
-* ``alip`` and ``twin`` never import ``sbo``; ``alip`` never imports ``twin``;
+* ``alip`` and ``twin`` never import ``sbo``; ``alip`` never imports ``twin``; the one exception
+  is the Monte Carlo application ``twin.montecarlo``, which sits above both (it drives twin
+  flights through the optimiser's store and evaluators) and which nothing else imports;
 * in ``sbo`` only the landing problem module knows ``alip`` and ``twin``;
 * no module over 400 lines and no function over 100 lines, unless a comment says why
   (``size-exempt:`` anywhere in the module, ``long-function:`` in the function's first lines).
@@ -20,7 +22,8 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 PACKAGES = ("alip", "twin", "sbo")
-LANDING_MODULES = {"sbo.landing"}
+LANDING_MODULES = {"sbo.landing", "sbo.landing.problem"}
+APPLICATIONS = ("twin.montecarlo",)
 MAX_MODULE_LINES = 400
 MAX_FUNCTION_LINES = 100
 
@@ -123,7 +126,7 @@ def _cycles(graph: dict[str, set[str]]) -> list[list[str]]:
 def test_the_graph_is_read() -> None:
     graph = _graph()
     assert "alip.solve" in graph["alip"]
-    assert any(m.startswith("alip") for m in graph["sbo.landing"])
+    assert any(m.startswith("alip") for m in graph["sbo.landing.problem"])
 
 
 def test_no_import_cycles() -> None:
@@ -141,8 +144,13 @@ def test_layers() -> None:
         f"{m} -> {t}"
         for m, targets in graph.items()
         for t in targets
-        if (m.startswith(("alip", "twin")) and t.startswith("sbo"))
+        if (
+            m.startswith(("alip", "twin"))
+            and not m.startswith(APPLICATIONS)
+            and t.startswith("sbo")
+        )
         or (m.startswith("alip") and t.startswith("twin"))
+        or (not m.startswith(APPLICATIONS) and t.startswith(APPLICATIONS))
     ]
     assert upward == []
 

@@ -1,28 +1,14 @@
-"""The landing problem end to end with a small budget (skipped until alip and twin are importable)."""
+"""The landing problem end to end with a small budget, its statuses and its planning weight."""
 
 import json
 
-import pytest
-
 from sbo.config import LoopConfig, SearchConfig, StopConfig, TuningConfig
-from sbo.problem import STATUSES
-
-
-def _available():
-    try:
-        import alip
-        import twin
-
-        return hasattr(twin, "fly") and hasattr(alip, "solve")
-    except ImportError:
-        return False
-
-
-pytestmark = pytest.mark.skipif(not _available(), reason="alip/twin not available yet")
+from sbo.landing import LANDING_FAILURE_STATUSES
+from sbo.problems import CORE_STATUSES
 
 
 def test_small_budget_beats_nominal():
-    from sbo.evaluator import SerialEvaluator
+    from sbo.evaluators import SerialEvaluator
     from sbo.landing import LandingProblem
     from sbo.loop import Loop
 
@@ -38,7 +24,13 @@ def test_small_budget_beats_nominal():
     assert res.nominal.status == "ok", res.nominal.reason
     assert res.best.loss < res.nominal.loss
     statuses = {h.status for h in res.history}
-    assert statuses <= set(STATUSES)
+    assert "error" not in statuses
+    assert statuses <= set(CORE_STATUSES) | set(LANDING_FAILURE_STATUSES)
+    assert res.best.status == "ok"
+    best = res.best.outputs
+    assert 0.0 < best["sink_rate_fps"] < 9.6  # positive down, under the structural limit
+    assert 150.0 < best["horizontal_velocity_kt"] < 230.0
+    assert 0.0 < best["downrange_ft"] < 15_000.0  # on the runway
 
 
 def test_cli_aero_perturbation(tmp_path):
@@ -74,3 +66,45 @@ def test_simulation_version_is_stable_and_in_the_fingerprint():
     v = simulation_version()
     assert len(v) == 16 and v == simulation_version()
     assert LandingProblem().fingerprint_extra()["simulation_version"] == v
+
+
+def test_a_twin_failure_is_stored_with_its_own_status(monkeypatch):
+    import twin
+    from sbo.landing import LandingProblem
+    from twin.touchdown import Touchdown
+
+    def crash(reference, **kwargs):
+        return Touchdown(status="crashed", reason="tail strike at 16.0 deg")
+
+    monkeypatch.setattr(twin, "fly", crash)
+    p = LandingProblem()
+    out = p.evaluate(p.nominal)
+    assert out.status == "crashed" and "tail strike" in out.reason
+
+    def boom(reference, **kwargs):
+        raise RuntimeError("JSBSim blew up")
+
+    monkeypatch.setattr(twin, "fly", boom)
+    out = p.evaluate(p.nominal)
+    assert out.status == "error" and "JSBSim blew up" in out.reason
+
+
+def test_heavier_vehicle_is_planned_at_its_weight():
+    import alip
+    import twin
+    from sbo.landing import LandingProblem, planning_vehicle
+
+    heavy = twin.Vehicle(weight_lb=235_000.0)
+    assert planning_vehicle(None) is None
+    assert planning_vehicle(twin.Vehicle()) is None
+    assert planning_vehicle(heavy).weight_lb == 235_000.0
+    p_nom, p_heavy = LandingProblem(), LandingProblem(vehicle=heavy)
+    r_nom, r_heavy = p_nom.plan(p_nom.nominal), p_heavy.plan(p_heavy.nominal)
+    # on the same glide slopes the weight component along the path grows with the weight, so
+    # holding the same speeds takes more drag: ALIP opens the speedbrake further
+    assert r_heavy.speedbrake.steep_deg > r_nom.speedbrake.steep_deg + 5.0
+    assert r_heavy.speedbrake.final_deg > r_nom.speedbrake.final_deg + 5.0
+    ref = alip.solve(alip.ILoads.nominal(), vehicle=alip.load_vehicle().with_weight(235_000.0))
+    assert r_heavy.speedbrake.final_deg == ref.speedbrake.final_deg
+    out = p_heavy.evaluate(p_heavy.nominal)
+    assert out.status in ("ok", "crashed", "no_touchdown"), out.reason

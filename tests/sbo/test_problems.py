@@ -42,20 +42,6 @@ def test_unknown_problem():
         get_problem("nope")
 
 
-def _landing_available():
-    try:
-        import alip  # noqa: F401
-        import twin
-
-        return hasattr(twin, "fly") and hasattr(alip, "solve")
-    except ImportError:
-        return False
-
-
-landing = pytest.mark.skipif(not _landing_available(), reason="alip/twin not available yet")
-
-
-@landing
 class TestLandingContract(ProblemContract):
     @pytest.fixture
     def problem(self):
@@ -73,7 +59,10 @@ class TestLandingContract(ProblemContract):
     def test_nominal_outcome(self, problem):
         out = problem.evaluate(problem.nominal)
         assert out.ok, (out.status, out.reason)
-        assert out.y[0] > 0  # sink rate positive down
+        sink, speed, downrange = out.y
+        assert 0.5 < sink < 9.6  # positive down, below the structural limit
+        assert 180.0 < speed < 210.0  # kt, near the 195 KEAS landing speed
+        assert 1000.0 < downrange < 4500.0  # ft, in the touchdown zone
 
     def test_infeasible_iloads_become_infeasible(self, problem):
         from alip import ILoads, InfeasibleILoads, solve
@@ -87,7 +76,7 @@ class TestLandingContract(ProblemContract):
                 out = problem.evaluate(x)
                 assert out.status == "infeasible" and str(exc) in out.reason
                 return
-        pytest.skip("no infeasible point found in 200 samples")
+        pytest.fail("no infeasible point in 200 samples: the box is documented as ~30 % infeasible")
 
 
 def test_parse_aero():
