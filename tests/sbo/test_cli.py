@@ -178,13 +178,26 @@ def test_kill_9_then_resume_equals_uninterrupted(tmp_path):
         time.sleep(0.05)
     proc.send_signal(signal.SIGKILL)
     proc.wait()
+    assert proc.returncode == -signal.SIGKILL, "the run finished before it was killed"
     assert n >= 2
+    assert not (out / "results.json").exists()
+
+    def count(path):
+        con = sqlite3.connect(f"file:{path}?mode=ro", uri=True)
+        try:
+            return con.execute("select count(*) from evaluations").fetchone()[0]
+        finally:
+            con.close()
+
+    n_ref = count(ref / "store.sqlite")
+    assert count(out / "store.sqlite") < n_ref, "killed run holds every evaluation already"
     subprocess.run(
         [*cmd, "--out", str(out), "--resume"], check=True, env=env, cwd=ROOT, capture_output=True
     )
     a = strip_times(json.loads((ref / "results.json").read_text()))
     b = strip_times(json.loads((out / "results.json").read_text()))
     assert a == b
+    assert count(out / "store.sqlite") == n_ref
 
 
 def test_user_callable_problem_from_config(tmp_path, monkeypatch):
