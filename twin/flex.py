@@ -179,6 +179,46 @@ class FlexMode:
         self.eta_dot = b * dx + d * v
         self.eta_ddot = u - 2.0 * self._z * self._w * self.eta_dot - self._w * self._w * self.eta
 
+    def advance(
+        self,
+        lift_lbf: float,
+        elevon_lift_lbf: float,
+        gear_up_lbf: float,
+        h_s: float,
+        qbar_psf: float,
+        area_ft2: float,
+        chord_ft: float,
+    ) -> tuple[float, float, float]:
+        """One control cycle of the mode: load, step, sensor errors and moment in one call.
+
+        Bit-identical to :meth:`modal_force`, :meth:`step`, then :meth:`pitch_rate_error_rad_s`,
+        :meth:`nz_error_g` and :meth:`moment_lbft` (the same expressions, written out: one
+        call instead of five, 25 times a second).
+
+        Returns
+        -------
+        (pitch_rate_error_rad_s, nz_error_g, moment_lbft)
+        """
+        q_lbf = (
+            self._phi_aero * (lift_lbf - elevon_lift_lbf)
+            + self._phi_el * elevon_lift_lbf
+            + self._phi_mg * gear_up_lbf
+        )
+        u = q_lbf * self._inv_m
+        a, c, b, d = self._phi_mat if h_s == self._h else self._transition(h_s)
+        w = self._w
+        xp = u / (w * w)
+        dx = self.eta - xp
+        v = self.eta_dot
+        self.eta = eta = xp + a * dx + c * v
+        self.eta_dot = eta_dot = b * dx + d * v
+        self.eta_ddot = eta_ddot = u - 2.0 * self._z * w * eta_dot - w * w * eta
+        return (
+            -self._slope_rg * eta_dot,
+            self._phi_acc * eta_ddot / _G,
+            qbar_psf * area_ft2 * chord_ft * self._cm_de * (self._slope_el * eta),
+        )
+
     def pitch_rate_error_rad_s(self) -> float:
         """What the bending adds to the gyro pitch rate, rad/s (section rotation rate)."""
         return -self._slope_rg * self.eta_dot

@@ -149,11 +149,12 @@ class _Flight(FlightSetup):
         step = 0
         k_cycle = 0
         airborne = True
+        f_gear = fbz_gear_lbf()
         h_now = h_agl_ft()
         while True:
             if k_cycle == 0:
                 k_cycle = CONTROL_EVERY
-                if control_cycle(step, h_now):
+                if control_cycle(step, h_now, f_gear):
                     break
             run()
             step += 1
@@ -169,8 +170,12 @@ class _Flight(FlightSetup):
         return self.result()
 
     # ------------------------------------------------------------------ 25 Hz flight software
-    def control_cycle(self, step: int, h_cg_ft: float) -> bool:
-        """One flight-software cycle at FDM step ``step`` (CG height now, ft); True = over."""
+    def control_cycle(self, step: int, h_cg_ft: float, f_gear_lbf: float) -> bool:
+        """One flight-software cycle at FDM step ``step``; True when the flight is over.
+
+        ``h_cg_ft`` and ``f_gear_lbf`` are the CG height (ft) and body-z gear force (lbf) the
+        step check has just read: passed on, not read again.
+        """
         self.t = t = step * FDM_DT_S
         s = self.sensed
         self.sensors.read(s, t, h_cg_ft)
@@ -183,18 +188,9 @@ class _Flight(FlightSetup):
             return True
         if self.td is not None and t >= self.t_td + ROLLOUT_S:
             return True
-        self.sensors.step_modes(s)
-        self.command(self.tracker.update(s))
-        if self.rows is not None:
-            self.rows.append(self.log_row(s))
-        return False
-
-    def command(self, cmd: tuple[float, float, float, float, float]) -> None:
-        """Write the actuator commands (elevon, speedbrake, gear, aileron, rudder).
-
-        Angles in deg, gear 0 up .. 1 down (written only when it changes).
-        """
-        elevon, sb, gear, ail, rud = cmd
+        self.sensors.step_modes(s, f_gear_lbf)
+        elevon, sb, gear, ail, rud = self.tracker.update(s)
+        # write the actuator commands (deg; gear 0 up .. 1 down), inline: 25 Hz
         b = self.b
         b.elevon_cmd_deg.set_double_value(elevon)
         if sb != self.sb_written or sb == 0.0:  # often constant (ALIP's schedule); +-0 written
@@ -205,6 +201,9 @@ class _Flight(FlightSetup):
             self.gear_written = gear
         b.aileron_cmd_deg.set_double_value(ail)
         b.rudder_cmd_deg.set_double_value(rud)
+        if self.rows is not None:
+            self.rows.append(self.log_row(s))
+        return False
 
     def log_row(self, s: SensedState) -> tuple[float, ...]:
         """One flight-log row, in :data:`~twin.touchdown.LOG_COLUMNS` order."""

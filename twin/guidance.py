@@ -30,8 +30,7 @@ h_final_flare the pitch-rate command is limited so that the attitude stays below
 
 :meth:`Tracker.update` takes one :class:`~twin.state.SensedState` per cycle and runs, in
 order: the phase logic (:class:`~twin.phases.Phase`), the outer loop (:meth:`Tracker._path_dnz`),
-the pitch DAP (:meth:`Tracker._pitch_dap`), the speedbrake and gear, and the lateral loops
-(:meth:`Tracker._lateral`).
+the inner loops, pitch and lateral (:meth:`Tracker._dap`), then the speedbrake and gear.
 """
 
 from __future__ import annotations
@@ -50,7 +49,9 @@ if TYPE_CHECKING:
 __all__ = ["Phase", "PHASES", "SampledReference", "Tracker"]
 
 
-# Members as module globals: ``Phase.X`` is a slow class-attribute lookup in 3.11.
+# Members as module globals (``Phase.X`` is a slow class-attribute lookup in 3.11), compared by
+# identity: ``phase is _FLARE`` is several times cheaper than ``==`` on an IntEnum, which the
+# 3.11 interpreter does not specialise (``self.phase`` only ever holds these members).
 _STEEP, _FLARE, _FINAL_FLARE, _ROLLOUT = Phase
 
 # Outer loop (SSV ALGNCZ PMODE 2 values; g per ft/s, g per ft, g per ft s).
@@ -186,7 +187,7 @@ class Tracker:
         ref = self.ref
         x_ft = s.x_ft
         phase = self.phase
-        h_ft = 0.0 if phase == _ROLLOUT else s.h_ft  # on the runway: guidance height 0
+        h_ft = 0.0 if phase is _ROLLOUT else s.h_ft  # on the runway: guidance height 0
         # inline grid lookup (this runs 25 times a second: no helper calls)
         u = (x_ft - ref.x0) * ref.inv_dx
         if u <= 0.0:
@@ -201,26 +202,39 @@ class Tracker:
         self.keas_ref = a + f * (ref.keas[i + 1] - a)
         a = ref.sb[i]
         self.sb_ref = sb_ref = a + f * (ref.sb[i + 1] - a)
-        if phase == _STEEP and x_ft >= self.x_flare:
+        if phase is _STEEP and x_ft >= self.x_flare:
             phase = self.phase = _FLARE
             # join ALIP's schedule from where the q-bar loop left the panels (ramp at its rate)
             self.sb_offset_deg = self.sb_last_deg - sb_ref
-        if phase == _FLARE and h_ft <= self.h_final_flare:
+        if phase is _FLARE and h_ft <= self.h_final_flare:
             phase = self.phase = _FINAL_FLARE
 
         dnz = self._path_dnz(phase, i, f, x_ft, h_ft, s.hdot_fps, s.vg_fps, s.vt_fps)
         qbar = s.qbar_psf
         qs = Q0_PSF / (qbar if qbar > 40.0 else 40.0)
-        elevon = self._pitch_dap(phase, dnz, qs, s)
-        sb = self._speedbrake(phase, s.keas, sb_ref)
+        elevon, aileron, rudder = self._dap(phase, dnz, qs, s)
+
+        # speedbrake: PI on KEAS on the steep glide, then ALIP's schedule; gear at h_gear
+        dt = self.dt
+        if phase is _STEEP:
+            verr = s.keas - self.keas_ref
+            sb = sb_ref + K_SB * verr + self.sb_int_deg
+            if 0.0 < sb < SB_MAX_DEG or (sb <= 0.0 and verr > 0) or (sb >= SB_MAX_DEG and verr < 0):
+                self.sb_int_deg += K_SBI * verr * dt
+        else:
+            off = self.sb_offset_deg
+            step = self.sb_rate_dps * dt
+            self.sb_offset_deg = off - step if off > step else off + step if off < -step else 0.0
+            sb = sb_ref + self.sb_offset_deg
+        sb = SB_MAX_DEG if sb > SB_MAX_DEG else 0.0 if sb < 0.0 else sb
+        self.sb_last_deg = sb
         if h_ft <= self.h_gear:
             self.gear_cmd = 1.0
-        aileron, rudder = self._lateral(phase, qs, s)
         return elevon, sb, self.gear_cmd, aileron, rudder
 
     def _path_dnz(
         self,
-        phase: int,
+        phase: Phase,
         i: int,
         f: float,
         x_ft: float,
@@ -231,7 +245,7 @@ class Tracker:
     ) -> float:
         """Outer loop: incremental load-factor command, g (sets ``h_ref`` and ``hdot_ref``)."""
         ref = self.ref
-        if phase <= _FLARE:
+        if phase is _STEEP or phase is _FLARE:
             a = ref.h[i]
             h_ref = a + f * (ref.h[i + 1] - a)
             a = ref.slope[i]
@@ -250,12 +264,12 @@ class Tracker:
             ei = lim if herr > lim else -lim if herr < -lim else herr
             self.path_int_g += K_HI * ei * self.dt
             dnz = K_HDOT * hdoterr + K_H * e + self.path_int_g
-            if phase == _FLARE:
+            if phase is _FLARE:
                 j, g = ref.index(x_ft + vg_fps * FF_LEAD_S)
                 curv = ref.lerp(ref.curv, j, g)
                 cos2 = 1.0 / (1.0 + slope * slope)
                 dnz += vt_fps * vg_fps * cos2 * curv / G_FPS2
-        elif phase == _FINAL_FLARE:
+        elif phase is _FINAL_FLARE:
             h_ref = max(h_ft, 0.0)
             hdot_ref = self.hdot_final - h_ref / self.tau_ff
             dnz = K_FF * (hdot_ref - hdot_fps) - hdot_fps / (self.tau_ff * G_FPS2)
@@ -272,10 +286,16 @@ class Tracker:
             dnz = -DNZ_LIMIT_G
         return dnz
 
-    def _pitch_dap(self, phase: int, dnz: float, qs: float, s: SensedState) -> float:
-        """Inner loop: load factor -> pitch-rate command -> elevon PI, deg (sets ``nz_cmd``)."""
+    def _dap(
+        self, phase: Phase, dnz: float, qs: float, s: SensedState
+    ) -> tuple[float, float, float]:
+        """Inner loops: (elevon_cmd_deg, aileron_cmd_deg, rudder_cmd_deg); sets ``nz_cmd``.
+
+        Pitch: load factor -> pitch-rate command -> elevon PI.  Lateral: wings level on the
+        centre line (bank command from y and ydot, aileron PD, rudder yaw damper + sideslip).
+        """
         theta_rad = s.theta_rad
-        if phase < _ROLLOUT:
+        if phase is not _ROLLOUT:
             cos_phi = math.cos(s.phi_rad)
             if cos_phi < 0.5:
                 cos_phi = 0.5
@@ -288,7 +308,7 @@ class Tracker:
         else:
             self.nz_cmd = s.nz_sensed_g
             q_c = K_THETA * (self.theta_hold_rad - theta_rad)
-        if phase >= _FINAL_FLARE:
+        if phase is _FINAL_FLARE or phase is _ROLLOUT:
             q_lim = K_THETA * (THETA_MAX_DEG * _D2R - theta_rad)
             if q_c > q_lim:
                 q_c = q_lim
@@ -297,29 +317,10 @@ class Tracker:
         ei = self.elev_int_deg + K_QI * qs * q_err_deg * dt
         ei = 20.0 if ei > 20.0 else -35.0 if ei < -35.0 else ei
         self.elev_int_deg = ei
-        return ei + K_Q * qs * q_err_deg
+        elevon = ei + K_Q * qs * q_err_deg
 
-    def _speedbrake(self, phase: int, keas: float, sb_ref: float) -> float:
-        """Speedbrake command, deg: PI on KEAS on the steep glide, then ALIP's schedule."""
-        dt = self.dt
-        if phase == _STEEP:
-            verr = keas - self.keas_ref
-            sb = sb_ref + K_SB * verr + self.sb_int_deg
-            if 0.0 < sb < SB_MAX_DEG or (sb <= 0.0 and verr > 0) or (sb >= SB_MAX_DEG and verr < 0):
-                self.sb_int_deg += K_SBI * verr * dt
-        else:
-            off = self.sb_offset_deg
-            step = self.sb_rate_dps * dt
-            self.sb_offset_deg = off - step if off > step else off + step if off < -step else 0.0
-            sb = sb_ref + self.sb_offset_deg
-        sb = SB_MAX_DEG if sb > SB_MAX_DEG else 0.0 if sb < 0.0 else sb
-        self.sb_last_deg = sb
-        return sb
-
-    def _lateral(self, phase: int, qs: float, s: SensedState) -> tuple[float, float]:
-        """Wings level on the centre line: (aileron_cmd_deg, rudder_cmd_deg)."""
         phi_c = -K_Y * (s.y_ft + T_Y * s.ydot_fps)
-        if phase == _ROLLOUT:
+        if phase is _ROLLOUT:
             phi_c = 0.0
         elif phi_c > PHI_MAX_DEG:
             phi_c = PHI_MAX_DEG
@@ -327,4 +328,4 @@ class Tracker:
             phi_c = -PHI_MAX_DEG
         aileron = qs * (K_PHI * (phi_c - s.phi_rad * _R2D) - K_P * s.p_rad_s * _R2D)
         rudder = qs * (K_R * s.r_rad_s * _R2D - K_BETA * s.beta_rad * _R2D)
-        return aileron, rudder
+        return elevon, aileron, rudder

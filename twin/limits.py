@@ -4,9 +4,8 @@ Each check returns ``(status, reason)``: ``("", "")`` when the flight may go on,
 of :data:`twin.touchdown.STATUSES` and a one-line reason.  The loop in :mod:`twin.flight`
 calls them in this order:
 
-* every 25 Hz control cycle: :func:`check_limits`, i.e. a NaN check, then
-  :func:`check_envelope` (attitude, load factor, angle of attack, dynamic pressure, energy,
-  runway length, climb, time),
+* every 25 Hz control cycle: :func:`check_limits` (NaN, attitude, load factor, angle of
+  attack, dynamic pressure, energy, runway length, climb, time),
 * on each FDM step with gear force, after touchdown or with the CG at or below the runway:
   :func:`ground_contact` (NaN, CG below the runway), :func:`structure_strike` (tail strike,
   structure contact, gear-up landing), :func:`nose_first`, and at the first main-gear
@@ -30,7 +29,6 @@ __all__ = [
     "FlightLimits",
     "ROLLOUT_S",
     "TAIL_CONTACTS",
-    "check_envelope",
     "check_limits",
     "final_status",
     "ground_contact",
@@ -59,7 +57,7 @@ V_MIN_KEAS = 120.0
 
 _R2D = 180.0 / math.pi
 _NO = ("", "")
-# Phase members as module globals: ``Phase.X`` is a slow class-attribute lookup in 3.11.
+# Phase members as module globals, compared by identity (see twin.guidance: 25 Hz).
 _FINAL_FLARE = Phase.FINAL_FLARE
 _ROLLOUT = Phase.ROLLOUT
 
@@ -124,28 +122,16 @@ def nan_state(t_s: float, a: float, b: float) -> tuple[str, str]:
     return _NO
 
 
-def check_limits(s: SensedState, phase: int, lim: FlightLimits) -> tuple[str, str]:
-    """All checks of one control cycle: :func:`nan_state` (CG height, pitch), then the envelope.
-
-    See :func:`check_envelope` for the parameters.
-    """
-    h = s.h_cg_ft
-    theta = s.theta_rad
-    if h != h or theta != theta:
-        return "diverged", f"NaN state at t={s.t_s:.2f} s"
-    return check_envelope(s, phase, lim)
-
-
-def check_envelope(s: SensedState, phase: int, lim: FlightLimits) -> tuple[str, str]:
-    """Flight-envelope, energy and time checks of one control cycle (state not NaN).
+def check_limits(s: SensedState, phase: Phase, lim: FlightLimits) -> tuple[str, str]:
+    """All checks of one control cycle: NaN, flight envelope, energy, runway, climb, time.
 
     Parameters
     ----------
     s : SensedState
-        True state of the cycle (``t_s``, ``phi_rad``, ``theta_rad``, ``nz_g``, ``alpha_deg``,
-        ``qbar_psf``, ``keas``, main-gear ``x_ft`` and ``h_ft``).
+        True state of the cycle (``t_s``, ``h_cg_ft``, ``phi_rad``, ``theta_rad``, ``nz_g``,
+        ``alpha_deg``, ``qbar_psf``, ``keas``, main-gear ``x_ft`` and ``h_ft``).
     phase : Phase
-        Guidance phase; ``ROLLOUT`` means the main gear has touched down (the angle-of-attack,
+        Guidance phase (a member: compared by identity); ``ROLLOUT`` means the main gear has touched down (the angle-of-attack,
         energy, runway and climb checks then no longer apply).
     lim : FlightLimits
         Per-flight limits.
@@ -154,22 +140,25 @@ def check_envelope(s: SensedState, phase: int, lim: FlightLimits) -> tuple[str, 
     -------
     (status, reason)
         ``("", "")`` inside the envelope; otherwise the first violated check, in the order
-        bank, pitch, load factor, stall in the final flare, angle of attack, dynamic pressure,
+        NaN (CG height or pitch), bank, pitch, load factor, stall in the final flare, angle of attack, dynamic pressure,
         speed, runway end, climb, timeout.
     """
     t = s.t_s
-    phi = s.phi_rad
     theta = s.theta_rad
+    h_cg = s.h_cg_ft
+    if h_cg != h_cg or theta != theta:
+        return "diverged", f"NaN state at t={t:.2f} s"
+    phi = s.phi_rad
     nz = s.nz_g
     alpha_deg = s.alpha_deg
-    airborne = phase != _ROLLOUT
+    airborne = phase is not _ROLLOUT
     if abs(phi) > BANK_MAX_RAD:
         return "diverged", f"bank {phi * _R2D:.0f} deg beyond 60 deg at t={t:.1f} s"
     if not PITCH_MIN_RAD < theta < PITCH_MAX_RAD:
         return "diverged", f"pitch {theta * _R2D:.0f} deg out of [-45, 35] at t={t:.1f} s"
     if nz > NZ_MAX_G or nz < NZ_MIN_G:
         return "diverged", f"load factor {nz:.2f} g out of [-1, 3.5] at t={t:.1f} s"
-    if phase == _FINAL_FLARE and alpha_deg > ALPHA_MAX_DEG:
+    if phase is _FINAL_FLARE and alpha_deg > ALPHA_MAX_DEG:
         return "no_touchdown", (
             f"stalled {s.h_ft:.0f} ft above the runway in the final flare "
             f"(alpha {alpha_deg:.1f} deg, {s.keas:.0f} KEAS): energy exhausted"

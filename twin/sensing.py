@@ -113,8 +113,11 @@ class Sensors:
         s.p_rad_s = b.p_rad_s.get_double_value()
         s.r_rad_s = b.r_rad_s.get_double_value()
 
-    def step_modes(self, s: SensedState) -> None:
+    def step_modes(self, s: SensedState, f_gear_lbf: float) -> None:
         """Advance flex and slosh one cycle, apply their loads, set the sensed q and n_z in ``s``.
+
+        ``f_gear_lbf`` is the body-z gear force the loop has just read from ``b.fbz_gear_lbf``
+        (passed in, not read again).
 
         Flex and slosh reactions go to the FDM as external force and moment for the next FDM
         steps; the bending adds to the gyro rate and to the accelerometer, and the notch
@@ -130,23 +133,26 @@ class Sensors:
         flex = self.flex
         if flex is not None:
             qbar = s.qbar_psf
-            q_mod = flex.modal_force(
+            q_err, nz_err, m_flex = flex.advance(
                 b.fwz_aero_lbf.get_double_value(),
                 qbar * self.s_ref * self.lift_scale * b.dcl_elevon.get_double_value(),
-                -b.fbz_gear_lbf.get_double_value(),
+                -f_gear_lbf,
+                self.dt,
+                qbar,
+                self.s_ref,
+                self.c_ref,
             )
-            flex.step(q_mod, self.dt)
-            q_meas = self.notch_q.step(q_meas + flex.pitch_rate_error_rad_s())
-            nz_meas = self.notch_nz.step(nz_meas + flex.nz_error_g())
-            m_ext += flex.moment_lbft(qbar, self.s_ref, self.c_ref)
+            q_meas = self.notch_q.step(q_meas + q_err)
+            nz_meas = self.notch_nz.step(nz_meas + nz_err)
+            m_ext += m_flex
         slosh = self.slosh
         if slosh is not None:
             fx = (
                 b.fbx_aero_lbf.get_double_value() + b.fbx_gear_lbf.get_double_value()
             ) * b.inv_mass_per_slug
-            slosh.step(fx, nz, self.dt)
-            b.slosh_force_lbf.set_double_value(slosh.force_x_lbf())
-            m_ext += slosh.moment_lbft()
+            f_slosh, m_slosh = slosh.step(fx, nz, self.dt)
+            b.slosh_force_lbf.set_double_value(f_slosh)
+            m_ext += m_slosh
         b.external_moment_lbft.set_double_value(m_ext)
         s.q_sensed_rad_s = q_meas
         s.nz_sensed_g = nz_meas

@@ -124,10 +124,15 @@ class Slosh:
         self.xi_dot = 0.0
         self.xi_ddot = 0.0
 
-    def step(self, fx_fps2: float, nz_g: float, h_s: float) -> None:
+    def step(self, fx_fps2: float, nz_g: float, h_s: float) -> tuple[float, float]:
         """Advance by ``h_s`` under body-x specific force ``fx_fps2`` and load factor ``nz_g``.
 
         The frequency follows n_z in steps of 0.005 g (transition matrices cached per step).
+
+        Returns
+        -------
+        (force_x_lbf, moment_lbft)
+            The new :meth:`force_x_lbf` and :meth:`moment_lbft` (same expressions).
         """
         k = round(nz_g * 200.0)
         if k == self._last_k and h_s == self._last_h:  # same step as last cycle: no dict lookup
@@ -154,7 +159,9 @@ class Slosh:
         elif xi < -lim:
             xi, v = -lim, max(v, 0.0)
         self.xi, self.xi_dot = xi, v
-        self.xi_ddot = u - 2.0 * self._z * w * v - w * w * xi
+        self.xi_ddot = xi_ddot = u - 2.0 * self._z * w * v - w * w * xi
+        mass = self._m
+        return -mass * xi_ddot, -xi * mass * _G * nz_g
 
     def force_x_lbf(self) -> float:
         """Reaction on the vehicle along body x (forward +), lbf."""

@@ -9,7 +9,6 @@ import pytest
 
 from twin.limits import (
     FlightLimits,
-    check_envelope,
     check_limits,
     final_status,
     ground_contact,
@@ -90,36 +89,36 @@ def test_nan_comes_first():
     ],
 )
 def test_envelope_divergence(over, reason):
-    assert check_envelope(state(**over), Phase.FLARE, LIM) == ("diverged", reason)
+    assert check_limits(state(**over), Phase.FLARE, LIM) == ("diverged", reason)
 
 
 def test_first_violation_wins():
     s = state(phi_rad=1.2, nz_g=4.0, qbar_psf=800.0)
-    assert check_envelope(s, Phase.STEEP, LIM)[1].startswith("bank")
+    assert check_limits(s, Phase.STEEP, LIM)[1].startswith("bank")
     s = state(nz_g=4.0, qbar_psf=800.0)
-    assert check_envelope(s, Phase.STEEP, LIM)[1].startswith("load factor")
+    assert check_limits(s, Phase.STEEP, LIM)[1].startswith("load factor")
 
 
 def test_stall_in_the_final_flare_is_no_touchdown():
     s = state(alpha_deg=29.0, h_ft=12.4, keas=150.0)
-    assert check_envelope(s, Phase.FINAL_FLARE, LIM) == (
+    assert check_limits(s, Phase.FINAL_FLARE, LIM) == (
         "no_touchdown",
         "stalled 12 ft above the runway in the final flare (alpha 29.0 deg, 150 KEAS): "
         "energy exhausted",
     )
-    assert check_envelope(s, Phase.FLARE, LIM)[0] == "diverged"  # earlier: loss of control
+    assert check_limits(s, Phase.FLARE, LIM)[0] == "diverged"  # earlier: loss of control
 
 
 def test_energy_runway_and_climb():
-    assert check_envelope(state(keas=119.0, x_ft=1500.0), Phase.FINAL_FLARE, LIM) == (
+    assert check_limits(state(keas=119.0, x_ft=1500.0), Phase.FINAL_FLARE, LIM) == (
         "no_touchdown",
         "airborne at 119 KEAS (< 120): energy exhausted at x=1500 ft",
     )
-    assert check_envelope(state(x_ft=14_001.0, h_ft=30.0), Phase.FLARE, LIM) == (
+    assert check_limits(state(x_ft=14_001.0, h_ft=30.0), Phase.FLARE, LIM) == (
         "no_touchdown",
         "still airborne 30 ft high past x=14000 ft (floated off the runway)",
     )
-    assert check_envelope(state(h_ft=12_001.0), Phase.STEEP, LIM) == (
+    assert check_limits(state(h_ft=12_001.0), Phase.STEEP, LIM) == (
         "no_touchdown",
         "climbed to 12001 ft",
     )
@@ -127,13 +126,13 @@ def test_energy_runway_and_climb():
 
 def test_after_touchdown_only_attitude_load_qbar_and_time_apply():
     slow_long = state(alpha_deg=30.0, keas=100.0, x_ft=20_000.0, h_ft=13_000.0)
-    assert check_envelope(slow_long, Phase.ROLLOUT, LIM) == ("", "")
-    assert check_envelope(state(nz_g=3.6), Phase.ROLLOUT, LIM)[0] == "diverged"
-    assert check_envelope(state(t_s=60.04), Phase.ROLLOUT, LIM) == (
+    assert check_limits(slow_long, Phase.ROLLOUT, LIM) == ("", "")
+    assert check_limits(state(nz_g=3.6), Phase.ROLLOUT, LIM)[0] == "diverged"
+    assert check_limits(state(t_s=60.04), Phase.ROLLOUT, LIM) == (
         "timeout",
         "no touchdown after 60 s",
     )
-    assert check_envelope(state(t_s=60.0), Phase.STEEP, LIM) == ("", "")
+    assert check_limits(state(t_s=60.0), Phase.STEEP, LIM) == ("", "")
 
 
 def test_ground_contact():

@@ -139,3 +139,25 @@ def test_slosh_stops_at_the_bulkhead():
     for _ in range(50):
         s.step(-2.0 * G, 1.0, 0.04)
         assert abs(s.xi) <= 1.0
+
+
+def test_flex_advance_is_the_step_sequence_bit_for_bit():
+    """advance() (one call per control cycle) = modal_force, step, errors, moment in turn."""
+    a, b = FlexMode(FlexParams()), FlexMode(FlexParams())
+    loads = [(3.0e5 + 1e4 * k, -2.0e4 + 300.0 * k, 5.0e3 * (k > 5)) for k in range(12)]
+    for lift, elevon_lift, gear in loads:
+        got = a.advance(lift, elevon_lift, gear, 0.04, 250.0, 2690.0, 39.56)
+        b.step(b.modal_force(lift, elevon_lift, gear), 0.04)
+        want = (b.pitch_rate_error_rad_s(), b.nz_error_g(), b.moment_lbft(250.0, 2690.0, 39.56))
+        assert got == want  # exact: the same expressions in the same order
+        assert (a.eta, a.eta_dot, a.eta_ddot) == (b.eta, b.eta_dot, b.eta_ddot)
+    assert a.eta != 0.0 and got[0] != 0.0
+
+
+def test_slosh_step_returns_its_force_and_moment():
+    s = Slosh(SloshParams())
+    s.settle(-3.0, 1.0)
+    for k in range(20):
+        f, m = s.step(-3.0 + 0.5 * math.sin(k), 1.0 + 0.01 * k, 0.04)
+        assert (f, m) == (s.force_x_lbf(), s.moment_lbft())
+    assert f != 0.0 and m != 0.0
