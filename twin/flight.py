@@ -94,7 +94,7 @@ def fly(
 
 
 class _Flight(FlightSetup):
-    """The loop of one flight (one fresh FGFDMExec, built by :meth:`FlightSetup.start`)."""
+    """The loop of one flight (one fresh FGFDMExec, built by :meth:`start`)."""
 
     def start(self) -> None:
         """Build the trimmed FDM and everything the loop uses, once per flight.
@@ -182,7 +182,8 @@ class _Flight(FlightSetup):
         status, reason = check_limits(s, self.tracker.phase, self.limits)
         nz = s.nz_g
         if nz > self.nz_max and s.h_cg_ft == s.h_cg_ft and s.theta_rad == s.theta_rad:
-            self.nz_max = nz  # the largest n_z, also of the last cycle, unless it is NaN
+            # largest n_z so far, including a cycle that ends the flight, but not a NaN state
+            self.nz_max = nz
         if status:
             self.status, self.reason = status, reason
             return True
