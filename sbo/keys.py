@@ -9,6 +9,7 @@ key                             source         what
 ``"initial/000017"``            ``initial``    point 17 of the Sobol initial design
 ``"iter/000005"``               ``surrogate``  the query of surrogate iteration 5
 ``"baseline/<method>/000003"``  ``baseline``   query 3 of baseline ``<method>``
+``"mc/000042"``                 ``montecarlo`` flight 42 of a Monte Carlo run (twin.montecarlo)
 ==============================  =============  ================================================
 
 The loop owns the first three kinds (:func:`is_loop_key`); the nominal and the initial design are
@@ -39,12 +40,14 @@ __all__ = [
     "iteration_key",
     "iteration_of",
     "kind_of",
+    "MONTECARLO_PREFIX",
+    "montecarlo_key",
     "proposal_meta_key",
     "source_of",
 ]
 
 #: Where an evaluation came from (:attr:`sbo.records.EvaluationRecord.source`).
-SOURCES: tuple[str, ...] = ("initial", "surrogate", "baseline")
+SOURCES: tuple[str, ...] = ("initial", "surrogate", "baseline", "montecarlo")
 
 #: Key of the nominal input.
 NOMINAL = "nominal"
@@ -54,6 +57,8 @@ INITIAL_PREFIX = "initial/"
 ITERATION_PREFIX = "iter/"
 #: Key prefix of every baseline's queries.
 BASELINE_PREFIX = "baseline/"
+#: Key prefix of the flights of a Monte Carlo run (a run of its own, not the loop's).
+MONTECARLO_PREFIX = "mc/"
 
 Kind = Literal["nominal", "initial", "iteration", "baseline"]
 
@@ -68,6 +73,11 @@ _SOURCE_OF_KIND: dict[str, str] = {
 def initial_key(i: int) -> str:
     """Key of the ``i``-th initial design point."""
     return f"{INITIAL_PREFIX}{i:06d}"
+
+
+def montecarlo_key(i: int) -> str:
+    """Key of flight ``i`` of a Monte Carlo run."""
+    return f"{MONTECARLO_PREFIX}{i:06d}"
 
 
 def iteration_key(i: int) -> str:

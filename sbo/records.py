@@ -9,7 +9,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from sbo.keys import SOURCES
-from sbo.problems.protocol import STATUSES, Outcome
+from sbo.problems.protocol import Outcome, is_status
 
 __all__ = ["COLUMNS", "SOURCES", "EvaluationRecord", "row_to_record"]
 
@@ -44,7 +44,8 @@ class EvaluationRecord:
     outputs : tuple of float, shape (n,), or None
         Outputs (``None`` when the simulation produced none).
     status : str
-        One of :data:`sbo.problems.STATUSES`.
+        A status name (:func:`sbo.problems.is_status`): a core status or one the problem
+        declares in ``failure_statuses`` (the evaluators enforce which).
     reason : str
         Why the status is not ``ok`` (empty otherwise).
     wall_s : float
@@ -75,9 +76,10 @@ class EvaluationRecord:
             raise ValueError(
                 f"EvaluationRecord.source must be one of {SOURCES}, got {self.source!r}"
             )
-        if self.status not in STATUSES:
+        if not is_status(self.status):
             raise ValueError(
-                f"EvaluationRecord.status must be one of {STATUSES}, got {self.status!r}"
+                "EvaluationRecord.status must be a lowercase identifier (a core or declared "
+                f"status), got {self.status!r}"
             )
         object.__setattr__(self, "iteration", int(self.iteration))
         object.__setattr__(self, "seed", int(self.seed))

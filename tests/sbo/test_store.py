@@ -101,7 +101,7 @@ def test_roundtrip_seq_order_and_exact_floats(tmp_path):
 
 def test_record_validation_and_outcome_roundtrip():
     with pytest.raises(ValueError, match="status"):
-        rec(0, status="weird")
+        rec(0, status="Weird Status")
     with pytest.raises(ValueError, match="source"):
         rec(0, source="nowhere")
     with pytest.raises(ValueError, match="key"):
