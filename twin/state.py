@@ -8,22 +8,40 @@ __all__ = ["SensedState"]
 class SensedState:
     """State of one control cycle, updated in place (a slotted record: cheap at 25 Hz).
 
-    Attributes (all float)
-    ----------------------
-    t_s : flight time, s.
-    x_ft, h_ft : main-gear runway x (past the threshold) and height above the runway, ft.
-    y_ft : cross-track offset of the CG (east +), ft.
-    h_cg_ft : CG height above the runway, ft.
-    hdot_fps, hdot_gear_fps : vertical speed of the CG and of the main gear, ft/s (up +).
-    ydot_fps : cross-track (east) speed, ft/s.
-    vg_fps, vt_fps : horizontal ground speed and true airspeed, ft/s.
-    keas, qbar_psf : equivalent airspeed, kt, and dynamic pressure, psf.
-    gamma_rad, theta_rad, phi_rad : flight-path angle, pitch and bank, rad.
-    alpha_deg, beta_rad : angle of attack, deg, and sideslip, rad.
-    p_rad_s, q_rad_s, r_rad_s : body rates, rad/s (true).
-    nz_g : normal load factor at the CG, g (true).
-    q_sensed_rad_s : gyro pitch rate with bending, notch-filtered, rad/s.
-    nz_sensed_g : load factor blended ``guidance.NZ_LEAD_FT`` ahead, with bending, notch-filtered, g.
+    A mutable record with ``__slots__``, not a frozen dataclass: the loop fills the same
+    instance ~2000 times a flight, and a new frozen instance per cycle costs several us.
+
+    Attributes
+    ----------
+    t_s : float
+        Flight time, s.
+    x_ft, h_ft : float
+        Main-gear runway x (past the threshold) and height above the runway, ft.
+    y_ft : float
+        Cross-track offset of the CG (east +), ft.
+    h_cg_ft : float
+        CG height above the runway, ft.
+    hdot_fps, hdot_gear_fps : float
+        Vertical speed of the CG and of the main gear, ft/s (up +).
+    ydot_fps : float
+        Cross-track (east) speed, ft/s.
+    vg_fps, vt_fps : float
+        Horizontal ground speed and true airspeed, ft/s.
+    keas, qbar_psf : float
+        Equivalent airspeed, kt, and dynamic pressure, psf.
+    gamma_rad, theta_rad, phi_rad : float
+        Flight-path angle, pitch and bank, rad.
+    alpha_deg, beta_rad : float
+        Angle of attack, deg, and sideslip, rad.
+    p_rad_s, q_rad_s, r_rad_s : float
+        Body rates, rad/s (true).
+    nz_g : float
+        Normal load factor at the CG, g (true).
+    q_sensed_rad_s : float
+        Gyro pitch rate with bending, notch-filtered, rad/s (what the DAP feeds back).
+    nz_sensed_g : float
+        Load factor blended ``guidance.NZ_LEAD_FT`` ahead of the CG, with bending,
+        notch-filtered, g (what the DAP feeds back).
     """
 
     __slots__ = (
