@@ -14,6 +14,11 @@ one-line message. TOML layout (every section and key optional; unknown keys are 
     [objective]  targets = {...}, scales = {...}, weights = {...}, alpha
     [problem]    for run.problem = "module:function" or "cmd:<command>": inputs, outputs, nominal,
                  ... (passed to :func:`sbo.problems.load_problem`)
+    [robust]     n, seed, statistic, beta, k, failure_loss, surrogate, turbulence, dispersions
+                 (a file name or a table); landing problem only (:class:`sbo.robust.RobustConfig`)
+
+``--robust N`` (or a ``[robust]`` table) scores every query over N dispersed flights
+(docs/robust.md); ``--robust N`` overrides ``robust.n``.
 """
 
 from __future__ import annotations
@@ -36,10 +41,22 @@ from sbo.config import (
     TuningConfig,
     from_dict,
 )
+from sbo.robust import RobustConfig
 
 __all__ = ["RunPlan", "build_parser", "parse"]
 
-_SECTIONS = ("run", "problem", "loop", "hyper", "train", "tuning", "search", "stop", "objective")
+_SECTIONS = (
+    "run",
+    "problem",
+    "loop",
+    "hyper",
+    "train",
+    "tuning",
+    "search",
+    "stop",
+    "objective",
+    "robust",
+)
 
 
 @dataclass(frozen=True)
@@ -88,6 +105,7 @@ class RunPlan:
     resume: bool = False
     overwrite: bool = False
     problem_config: dict[str, Any] = field(default_factory=dict)
+    robust: RobustConfig | None = None
 
     @property
     def out_dir(self) -> Path:
@@ -140,6 +158,13 @@ def build_parser() -> argparse.ArgumentParser:
         "--aero",
         metavar="K=V,...",
         help="twin aero scales, e.g. drag=1.11,lift=0.99,pitch_moment=1.13",
+    )
+    a(
+        "--robust",
+        type=_positive_int,
+        metavar="N",
+        help="robust design: score every query over N dispersed flights (CVaR 90 %% of the "
+        "per-flight landing loss by default; [robust] in the config sets the rest)",
     )
     a("--seed", type=_positive_int, metavar="N", help="root seed (default 0)")
     a("--out", metavar="DIR", help="output directory (default runs/sbo)")
@@ -228,6 +253,7 @@ def parse(argv: Sequence[str] | None = None) -> RunPlan:
     objective = from_dict(ObjectiveSettings, data.get("objective", {}), "objective")
     if args.resume and args.overwrite:
         raise ConfigError("--resume and --overwrite exclude each other")
+    robust = _robust(data.get("robust"), args.robust)
     return RunPlan(
         run=run,
         loop=loop,
@@ -235,4 +261,12 @@ def parse(argv: Sequence[str] | None = None) -> RunPlan:
         resume=args.resume,
         overwrite=args.overwrite,
         problem_config=dict(data.get("problem", {})),
+        robust=robust,
     )
+
+
+def _robust(table: Mapping[str, Any] | None, n: int | None) -> RobustConfig | None:
+    """The robust settings of ``[robust]`` and ``--robust N`` (None: not robust)."""
+    if table is None and n is None:
+        return None
+    return RobustConfig.from_mapping(_merge(table or {}, n=n))

@@ -10,6 +10,8 @@ key                             source         what
 ``"iter/000005"``               ``surrogate``  the query of surrogate iteration 5
 ``"baseline/<method>/000003"``  ``baseline``   query 3 of baseline ``<method>``
 ``"mc/000042"``                 ``montecarlo`` flight 42 of a Monte Carlo run (twin.montecarlo)
+``"iter/000005/draw/000003"``   its query's    dispersed flight 3 of robust query ``iter/000005``
+                                               (kept in the run's flight run, :mod:`sbo.expansion`)
 ==============================  =============  ================================================
 
 The loop owns the first three kinds (:func:`is_loop_key`); the nominal and the initial design are
@@ -41,6 +43,8 @@ __all__ = [
     "iteration_of",
     "kind_of",
     "MONTECARLO_PREFIX",
+    "DRAW_INFIX",
+    "draw_key",
     "montecarlo_key",
     "proposal_meta_key",
     "source_of",
@@ -78,6 +82,15 @@ def initial_key(i: int) -> str:
 def montecarlo_key(i: int) -> str:
     """Key of flight ``i`` of a Monte Carlo run."""
     return f"{MONTECARLO_PREFIX}{i:06d}"
+
+
+#: Between a robust query's key and the index of one of its dispersed flights.
+DRAW_INFIX = "/draw/"
+
+
+def draw_key(parent: str, j: int) -> str:
+    """Key of dispersed flight ``j`` of the robust query ``parent`` (e.g. ``iter/000005``)."""
+    return f"{parent}{DRAW_INFIX}{j:06d}"
 
 
 def iteration_key(i: int) -> str:

@@ -27,6 +27,12 @@ def build_problem(plan: RunPlan) -> Any:
     from sbo.problems.analytic import PROBLEMS, get_problem
 
     name, aero = plan.run.problem, plan.run.aero
+    if plan.robust is not None:
+        if name != "landing":
+            raise ConfigError(f"--robust / [robust] apply to --problem landing only, not {name!r}")
+        from sbo.landing import build_robust_landing_problem
+
+        return build_robust_landing_problem(aero, plan.robust)
     if name == "landing":
         from sbo.landing import build_landing_problem
 
@@ -118,6 +124,24 @@ def _open_store(plan: RunPlan, fingerprint: dict):
     return store
 
 
+def _expanding(plan: RunPlan, evaluator: Any, fingerprint: dict, store: Any) -> Any:
+    """``evaluator`` wrapped to fly and store the N member flights of every robust query."""
+    from sbo.expansion import ExpandingEvaluator, open_member_store
+
+    try:
+        members = open_member_store(
+            plan.store_path,
+            plan.run.run_id,
+            fingerprint,
+            resume=plan.resume,
+            overwrite=plan.overwrite,
+        )
+    except BaseException:
+        store.close()
+        raise
+    return ExpandingEvaluator(evaluator, members, plan.loop.seed)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point; returns the exit code."""
     prog = "sbo.optimize"
@@ -144,7 +168,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             raise ConfigError(str(exc)) from None
         try:
             plan.out_dir.mkdir(parents=True, exist_ok=True)
-            store = _open_store(plan, _fingerprint(problem, objective, plan))
+            fingerprint = _fingerprint(problem, objective, plan)
+            store = _open_store(plan, fingerprint)
+            if plan.robust is not None:  # each query's N flights, stored as a second run
+                evaluator = _expanding(plan, evaluator, fingerprint, store)
         except BaseException:
             evaluator.close()
             raise
@@ -182,6 +209,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             out = plan.out_dir
             result.save_json(out / "results.json")
             export.export_csv(store, out / "evaluations.csv")
+            if plan.robust is not None:
+                export.export_csv(evaluator.store, out / "flights.csv")
             if importlib.util.find_spec("pyarrow") is not None:  # optional extra
                 export.export_parquet(store, out / "evaluations.parquet")
             report = write_report(result, out, title=f"SBO run: {plan.run.problem}")

@@ -1,7 +1,8 @@
 """The landing problem: the only part of :mod:`sbo` that knows :mod:`alip` and :mod:`twin`.
 
 :mod:`~sbo.landing.spec` (outputs, objective, tolerances, failure kinds, ``--aero``; no alip or
-twin) <- :mod:`~sbo.landing.problem` (:class:`LandingProblem`: i-loads -> ALIP -> twin).
+twin) <- :mod:`~sbo.landing.problem` (:class:`LandingProblem`: i-loads -> ALIP -> twin) <-
+:mod:`~sbo.landing.robust` (:class:`RobustLandingProblem`: the i-loads over N dispersed flights).
 """
 
 from sbo.landing.problem import (
@@ -9,6 +10,12 @@ from sbo.landing.problem import (
     build_landing_problem,
     planning_vehicle,
     simulation_version,
+)
+from sbo.landing.robust import (
+    DispersedFlight,
+    RobustLandingProblem,
+    build_robust_landing_problem,
+    load_dispersions,
 )
 from sbo.landing.spec import (
     AERO_KEYS,
@@ -30,8 +37,12 @@ __all__ = [
     "LANDING_TARGETS",
     "LANDING_TOLERANCES",
     "LANDING_WEIGHTS",
+    "DispersedFlight",
     "LandingProblem",
+    "RobustLandingProblem",
     "build_landing_problem",
+    "build_robust_landing_problem",
+    "load_dispersions",
     "landing_objective",
     "parse_aero",
     "planning_vehicle",

@@ -22,7 +22,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 PACKAGES = ("alip", "twin", "sbo")
-LANDING_MODULES = {"sbo.landing", "sbo.landing.problem"}
+LANDING_MODULES = {"sbo.landing", "sbo.landing.problem", "sbo.landing.robust"}
 APPLICATIONS = ("twin.montecarlo",)
 MAX_MODULE_LINES = 400
 MAX_FUNCTION_LINES = 100
