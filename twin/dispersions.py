@@ -45,8 +45,17 @@ from twin.dispersion_sources import (
     DispersionsError,
     Source,
 )
+from twin.disturbances import Disturbances, Gust, SensorErrors
+from twin.vehicle import Vehicle
 
-__all__ = ["TURBULENCE_CHOICES", "Dispersions", "DispersionsError", "Draw", "Source"]
+__all__ = [
+    "TURBULENCE_CHOICES",
+    "Dispersions",
+    "DispersionsError",
+    "Draw",
+    "Source",
+    "flight_inputs",
+]
 
 TURBULENCE_CHOICES = ("none", "light", "moderate", "severe")
 
@@ -233,3 +242,61 @@ class Dispersions:
             "turbulence": self.turbulence,
             "sources": {k: v.to_dict() for k, v in self.sources.items()},
         }
+
+
+def flight_inputs(
+    draw: Draw, vehicle: Vehicle, flight_time_s: float
+) -> tuple[Vehicle, Disturbances]:
+    """The twin's inputs for ``draw``: the vehicle and the disturbances of that day.
+
+    Parameters
+    ----------
+    draw : Draw
+        One dispersed flight.
+    vehicle : Vehicle
+        The vehicle before dispersions; its aero scales are multiplied by the drawn ones, its
+        weight and CG are replaced by the drawn ones.
+    flight_time_s : float
+        ALIP's predicted flight time, s (places the discrete gust).
+
+    A draw of :meth:`Dispersions.none` gives ``vehicle`` unchanged (bar the model weight written
+    out) and still-air :class:`Disturbances` with flex and slosh on, so it flies exactly as
+    ``twin.fly(reference, vehicle=vehicle)``.
+    """
+    v = draw.values
+    weight = None if v["weight_lb"] == NOMINAL["weight_lb"] else v["weight_lb"]
+    flown = replace(
+        vehicle,
+        drag=vehicle.drag * v["cd_scale"],
+        lift=vehicle.lift * v["cl_scale"],
+        pitch_moment=vehicle.pitch_moment * v["cm_scale"],
+        elevon=vehicle.elevon * v["elevon_scale"],
+        speedbrake=vehicle.speedbrake * v["speedbrake_scale"],
+        ground_effect=vehicle.ground_effect * v["ground_effect_scale"],
+        weight_lb=vehicle.weight_lb if weight is None else weight,
+        cg_dx_in=vehicle.cg_dx_in + v["cg_x_in"],
+        cg_dz_in=vehicle.cg_dz_in + v["cg_z_in"],
+    )
+    gust = None
+    if v["gust_vertical_fps"] != 0.0 or v["gust_horizontal_fps"] != 0.0:
+        gust = Gust(
+            vertical_fps=v["gust_vertical_fps"],
+            horizontal_fps=v["gust_horizontal_fps"],
+            start_s=v["gust_time_fraction"] * flight_time_s,
+            ramp_s=v["gust_ramp_s"],
+        )
+    sensor_values = {k: v[k] for k in SensorErrors.field_names()}
+    sensors = None
+    if any(x != 0.0 for x in sensor_values.values()):
+        sensors = SensorErrors(**sensor_values, seed=draw.noise_seed)
+    disturbances = Disturbances(
+        headwind_kt=v["headwind_kt"],
+        crosswind_kt=v["crosswind_kt"],
+        wind_shear_exponent=v["wind_shear_exponent"],
+        turbulence=draw.turbulence,
+        seed=draw.turbulence_seed if draw.turbulence != "none" else 0,
+        gust=gust,
+        delta_t_r=v["delta_t_r"],
+        sensors=sensors,
+    )
+    return flown, disturbances

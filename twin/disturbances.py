@@ -1,23 +1,26 @@
-"""Disturbances of one flight: structural flex, propellant slosh, wind and turbulence (seeded)."""
+"""Disturbances of one flight: structural flex, propellant slosh, wind, turbulence, gust,
+atmosphere and sensor errors (seeded)."""
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
 
+from twin.day import Gust, SensorErrors
 from twin.flex import FlexParams
 from twin.slosh import SloshParams
 
-__all__ = ["Disturbances", "TURBULENCE_LEVELS"]
+__all__ = ["Disturbances", "Gust", "SensorErrors", "TURBULENCE_LEVELS", "TURBULENCE_WIND_20FT_KT"]
 
 #: Turbulence levels -> JSBSim MIL-F-8785C/MIL-HDBK-1797 (Tustin) probability-of-exceedance index
 #: (3 = 1e-2 light, 4 = 1e-3 moderate, 6 = 1e-5 severe).
 TURBULENCE_LEVELS = {"none": 0, "light": 3, "moderate": 4, "severe": 6}
-#: Wind speed at 20 ft AGL that sets the low-altitude turbulence intensity, kt.  Two thirds to one
-#: half of MIL-F-8785C's 15 / 30 / 45 kt: at the full values the tracker loses the approach in
-#: moderate and severe turbulence (the twin then reports crashed / diverged).
-TURBULENCE_WIND_20FT_KT = {"none": 0.0, "light": 10.0, "moderate": 15.0, "severe": 22.5}
+#: Wind speed at 20 ft AGL that sets the low-altitude turbulence intensity, kt: MIL-F-8785C
+#: (3.7.2.1) and MIL-HDBK-1797 light / moderate / severe, W20 = 15 / 30 / 45 kt (full intensity).
+TURBULENCE_WIND_20FT_KT = {"none": 0.0, "light": 15.0, "moderate": 30.0, "severe": 45.0}
 _WIND_MAX_KT = 40.0
+#: The wind profile w(h) = w20 (h / 20 ft)^p holds above this height (top of the surface layer).
+WIND_PROFILE_TOP_FT = 1000.0
 
 
 @dataclass(frozen=True)
@@ -40,6 +43,20 @@ class Disturbances:
         Random seed of the turbulence (0 <= seed < 2**31).
     flex_params, slosh_params : FlexParams, SloshParams
         Mode parameters.
+    wind_shear_exponent : float
+        p of the power-law wind profile ``w(h) = w(20 ft) (h / 20 ft)^p``, held constant above
+        :data:`WIND_PROFILE_TOP_FT`; ``headwind_kt`` and ``crosswind_kt`` are then the 20 ft
+        winds. 0 (default) = the same wind at every height; 1/7 is the neutral open-terrain
+        profile (0 <= p <= 0.5).
+    turbulence_w20_kt : float or None
+        Wind at 20 ft that sets the turbulence intensity, kt (0-90); None = the level's
+        MIL-spec value (:data:`TURBULENCE_WIND_20FT_KT`).
+    gust : Gust or None
+        One discrete 1 - cos gust.
+    delta_t_r : float
+        Temperature offset of the standard atmosphere, deg R (|dT| <= 60).
+    sensors : SensorErrors or None
+        Navigation and air-data errors (None = perfect sensors).
     """
 
     flex: bool = True
@@ -50,8 +67,14 @@ class Disturbances:
     seed: int = 0
     flex_params: FlexParams = field(default_factory=FlexParams)
     slosh_params: SloshParams = field(default_factory=SloshParams)
+    wind_shear_exponent: float = 0.0
+    turbulence_w20_kt: float | None = None
+    gust: Gust | None = None
+    delta_t_r: float = 0.0
+    sensors: SensorErrors | None = None
 
     def __post_init__(self) -> None:
+        self._check_day()
         for name in ("flex", "slosh"):
             if not isinstance(getattr(self, name), bool):
                 raise ValueError(f"{name} must be True or False, got {getattr(self, name)!r}")
@@ -80,6 +103,28 @@ class Disturbances:
             or not (0 <= self.seed < 2**31)
         ):
             raise ValueError(f"seed={self.seed!r} is out of range [0, 2**31)")
+
+    def _check_day(self) -> None:
+        checks = {"wind_shear_exponent": (0.0, 0.5), "delta_t_r": (-60.0, 60.0)}
+        if self.turbulence_w20_kt is not None:
+            checks["turbulence_w20_kt"] = (0.0, 90.0)
+        for name, (lo, hi) in checks.items():
+            v = getattr(self, name)
+            if not isinstance(v, int | float) or isinstance(v, bool) or not math.isfinite(v):
+                raise ValueError(f"{name} must be a finite number in [{lo}, {hi}], got {v!r}")
+            if not lo <= v <= hi:
+                raise ValueError(f"{name}={v!r} is out of range [{lo}, {hi}]")
+        if self.gust is not None and not isinstance(self.gust, Gust):
+            raise ValueError(f"gust must be a twin.Gust or None, got {self.gust!r}")
+        if self.sensors is not None and not isinstance(self.sensors, SensorErrors):
+            raise ValueError(f"sensors must be a twin.SensorErrors or None, got {self.sensors!r}")
+
+    @property
+    def w20_kt(self) -> float:
+        """Wind at 20 ft that sets the turbulence intensity, kt."""
+        if self.turbulence_w20_kt is not None:
+            return float(self.turbulence_w20_kt)
+        return TURBULENCE_WIND_20FT_KT[self.turbulence]
 
     @classmethod
     def off(cls) -> Disturbances:

@@ -40,12 +40,15 @@ from twin.limits import (
     sink_rate_check,
     structure_strike,
 )
+from twin.runway import Runway
 from twin.sensing import Sensors
+from twin.sensor_model import SensorModel
 from twin.setup import Bindings, FlightSetup
 from twin.slosh import Slosh
 from twin.state import SensedState
 from twin.touchdown import LOG_COLUMNS, FlightLog, Touchdown
 from twin.vehicle import Vehicle
+from twin.wind import WindProfile, start_gust
 
 __all__ = ["fly", "ROLLOUT_S", "sink_limit_fps"]
 
@@ -58,6 +61,7 @@ def fly(
     vehicle: Vehicle | None = None,
     disturbances: Disturbances | None = None,
     log: bool = False,
+    runway: Runway | None = None,
 ) -> Touchdown:
     """Fly ``reference`` (an :class:`alip.Reference`) with the JSBSim twin down to touchdown.
 
@@ -71,6 +75,10 @@ def fly(
         Flex, slosh, wind, turbulence and seed (default: flex and slosh on, still air).
     log : bool
         Attach the 25 Hz :class:`FlightLog` to the result.
+    runway : Runway, optional
+        Runway geometry (default ``Runway()``: 15,000 x 300 ft). A landing that touches down
+        before its threshold, past its end or off its side ends ``undershoot``, ``overrun`` or
+        ``off_side`` (with the touchdown outputs).
 
     Returns
     -------
@@ -85,9 +93,11 @@ def fly(
         raise TypeError(
             f"disturbances must be a twin.Disturbances, got {type(disturbances).__name__}"
         )
+    if runway is not None and not isinstance(runway, Runway):
+        raise TypeError(f"runway must be a twin.Runway, got {type(runway).__name__}")
     t_wall = time.perf_counter()
     try:
-        td = _Flight(reference, vehicle, disturbances, log).run()
+        td = _Flight(reference, vehicle, disturbances, log, runway).run()
     except Exception as exc:  # noqa: BLE001 - a flight never raises: failures are statuses
         td = Touchdown("error", f"{type(exc).__name__}: {exc}")
     return replace(td, wall_s=time.perf_counter() - t_wall)
@@ -112,6 +122,10 @@ class _Flight(FlightSetup):
         fdm["atmosphere/wind-north-fps"] = -dist.headwind_kt * _FPS_PER_KT
         fdm["atmosphere/wind-east-fps"] = dist.crosswind_kt * _FPS_PER_KT
         dt_c = FDM_DT_S * CONTROL_EVERY
+        self.wind = WindProfile.of(dist)
+        if self.wind is not None:
+            self.wind.apply(fdm, fdm["position/h-agl-ft"])
+        self.gust_at_s = dist.gust.start_s if dist.gust is not None else math.inf
         self.tracker = Tracker(ref, dt_c, de0)
         self.b = Bindings(fdm, self.geo)
         self.sensors = Sensors(
@@ -124,7 +138,11 @@ class _Flight(FlightSetup):
             lift_scale=self.vehicle.lift,
             dt_s=dt_c,
         )
-        self.limits = FlightLimits.for_flight(ref, self.weight_lb)
+        self.limits = FlightLimits.for_flight(ref, self.weight_lb, self.runway)
+        self.sensor_model = None
+        if dist.sensors is not None:
+            n_cycles = int(self.limits.t_max_s / dt_c) + 2
+            self.sensor_model = SensorModel(dist.sensors, n_cycles)
         self.sensed = SensedState()
         self.rows: list[tuple[float, ...]] | None = [] if self.log else None
         self.status, self.reason = "", ""
@@ -189,8 +207,19 @@ class _Flight(FlightSetup):
             return True
         if self.td is not None and t >= self.t_td + ROLLOUT_S:
             return True
+        if self.wind is not None:
+            self.wind.apply(self.fdm, h_cg_ft)
+        if t >= self.gust_at_s:
+            start_gust(self.fdm, self.dist.gust)
+            self.gust_at_s = math.inf
         self.sensors.step_modes(s, f_gear_lbf)
-        elevon, sb, gear, ail, rud = self.tracker.update(s)
+        errors = self.sensor_model
+        if errors is None:
+            elevon, sb, gear, ail, rud = self.tracker.update(s)
+        else:  # guidance reads the sensors; limits, log and outputs stay true
+            true = errors.corrupt(s)
+            elevon, sb, gear, ail, rud = self.tracker.update(s)
+            errors.restore(s, true)
         # write the actuator commands (deg; gear 0 up .. 1 down), inline: 25 Hz
         b = self.b
         b.elevon_cmd_deg.set_double_value(elevon)
@@ -306,6 +335,7 @@ class _Flight(FlightSetup):
             "sink_rate_fps": -s.hdot_gear_fps,
             "horizontal_velocity_kt": s.vg_fps * KT_PER_FPS,
             "downrange_ft": s.x_ft,
+            "crossrange_ft": s.y_ft,
             "keas": s.keas,
             "pitch_deg": s.theta_rad * _R2D,
             "alpha_deg": s.alpha_deg,
@@ -325,6 +355,8 @@ class _Flight(FlightSetup):
         if not status:
             status, reason = final_status(self.td is not None, self.bounced)
         td = self.td
+        if td is not None and status == "ok":
+            status, reason = self.runway.classify(td["downrange_ft"], td["crossrange_ft"])
         if td is None:
             return Touchdown(status, reason, nz_max_g=self.nz_max, time_s=self.t, log=flight_log)
         return Touchdown(

@@ -66,7 +66,7 @@ FF_LEAD_S = 0.6
 K_FF = 0.016
 # Inner loop at the design dynamic pressure.
 Q0_PSF = 150.0
-K_N = 0.35  # rad/s per g
+K_N = 0.10  # rad/s per g: 0.35 limit-cycles on the elevon rate limit in full MIL-spec turbulence (docs/twin.md)
 K_Q = 2.0  # deg elevon per deg/s pitch-rate error
 K_QI = 1.3  # deg elevon per deg pitch-rate error integral
 #: The load factor the DAP feeds back is blended to a point this far ahead of the CG:

@@ -23,6 +23,7 @@ from typing import TYPE_CHECKING, Any
 from twin.phases import Phase
 
 if TYPE_CHECKING:
+    from twin.runway import Runway
     from twin.state import SensedState
 
 __all__ = [
@@ -105,11 +106,12 @@ class FlightLimits:
     v_min_keas: float = V_MIN_KEAS
 
     @classmethod
-    def for_flight(cls, reference: Any, weight_lb: float) -> FlightLimits:
-        """The limits of a flight of ``reference`` (an :class:`alip.Reference`) at ``weight_lb``."""
+    def for_flight(cls, reference: Any, weight_lb: float, runway: Runway) -> FlightLimits:
+        """The limits of a flight of ``reference`` (an :class:`alip.Reference`) at ``weight_lb``
+        onto ``runway`` (airborne past its end: the flight is over)."""
         return cls(
             t_max_s=1.5 * float(reference.touchdown.time_s) + 30.0,
-            x_runway_end_ft=float(reference.touchdown.x_ft) + 12_000.0,
+            x_runway_end_ft=float(runway.length_ft),
             h_climb_ft=reference.h_start_ft + 2000.0,
             sink_limit_fps=sink_limit_fps(weight_lb),
         )
@@ -173,9 +175,9 @@ def check_limits(s: SensedState, phase: Phase, lim: FlightLimits) -> tuple[str, 
             f"energy exhausted at x={s.x_ft:.0f} ft"
         )
     if airborne and s.x_ft > lim.x_runway_end_ft:
-        return "no_touchdown", (
+        return "overrun", (
             f"still airborne {s.h_ft:.0f} ft high past x={lim.x_runway_end_ft:.0f} ft "
-            "(floated off the runway)"
+            "(floated past the runway end)"
         )
     if airborne and s.h_ft > lim.h_climb_ft:
         return "no_touchdown", f"climbed to {s.h_ft:.0f} ft"

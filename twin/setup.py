@@ -25,14 +25,18 @@ from twin.constants import (
     ModelGeometry,
     model_geometry,
 )
-from twin.disturbances import TURBULENCE_LEVELS, TURBULENCE_WIND_20FT_KT, Disturbances
+from twin.disturbances import TURBULENCE_LEVELS, Disturbances
 from twin.flex import FlexMode
+from twin.runway import Runway
 from twin.slosh import Slosh
 from twin.vehicle import Vehicle
 
 __all__ = ["jsbsim_module", "Bindings", "FlightSetup"]
 
 _FPS_PER_KT = 1.0 / KT_PER_FPS
+#: Weight moved to the CG-trim point mass for a CG shift, lb (large enough that the trim mass
+#: stays within ~5 ft of the CG for a 12 in shift, so the inertia barely changes).
+CG_TRIM_LB = 40_000.0
 _silenced: set[int] = set()
 
 
@@ -185,11 +189,19 @@ class Bindings:
 class FlightSetup:
     """FDM creation, perturbations and trim (the base of the flight loop)."""
 
-    def __init__(self, reference: Any, vehicle: Vehicle, dist: Disturbances, log: bool) -> None:
+    def __init__(
+        self,
+        reference: Any,
+        vehicle: Vehicle,
+        dist: Disturbances,
+        log: bool,
+        runway: Runway | None = None,
+    ) -> None:
         self.reference = reference
         self.vehicle = vehicle
         self.dist = dist
         self.log = log
+        self.runway = Runway() if runway is None else runway
         self.geo = model_geometry(vehicle.model)
 
     def _init_fdm(self) -> Any:
@@ -203,18 +215,34 @@ class FlightSetup:
         fdm["aero/scale/drag"] = v.drag
         fdm["aero/scale/lift"] = v.lift
         fdm["aero/scale/pitch_moment"] = v.pitch_moment
+        fdm["aero/scale/elevon"] = v.elevon
+        fdm["aero/scale/speedbrake"] = v.speedbrake
+        fdm["aero/scale/ground_effect"] = v.ground_effect
         self.weight_lb = self.geo.weight_lb if v.weight_lb is None else float(v.weight_lb)
         fdm["inertia/pointmass-weight-lbs[1]"] = self.weight_lb - self.geo.weight_lb
+        if v.cg_dx_in != 0.0 or v.cg_dz_in != 0.0:
+            self._shift_cg(fdm, v.cg_dx_in, v.cg_dz_in)
         d = self.dist
         fdm["simulation/randomseed"] = d.seed
+        if d.delta_t_r != 0.0:
+            fdm["atmosphere/delta-T"] = d.delta_t_r
         sev = TURBULENCE_LEVELS[d.turbulence]
         if sev:
             fdm["atmosphere/turb-type"] = 3
             fdm["atmosphere/turbulence/milspec/severity"] = sev
-            fdm["atmosphere/turbulence/milspec/windspeed_at_20ft_AGL-fps"] = (
-                TURBULENCE_WIND_20FT_KT[d.turbulence] * _FPS_PER_KT
-            )
+            fdm["atmosphere/turbulence/milspec/windspeed_at_20ft_AGL-fps"] = d.w20_kt * _FPS_PER_KT
         return fdm
+
+    def _shift_cg(self, fdm: Any, dx_in: float, dz_in: float) -> None:
+        """Move the CG by (dx, dz) in at the same weight: CG_TRIM_LB moves from the ballast
+        (point mass 1) to the CG-trim point mass (2), displaced by (dx, dz) W / CG_TRIM_LB."""
+        x0 = fdm["inertia/pointmass-location-X-inches[1]"]
+        z0 = fdm["inertia/pointmass-location-Z-inches[1]"]
+        fdm["inertia/pointmass-weight-lbs[1]"] = fdm["inertia/pointmass-weight-lbs[1]"] - CG_TRIM_LB
+        lever = self.weight_lb / CG_TRIM_LB
+        fdm["inertia/pointmass-weight-lbs[2]"] = CG_TRIM_LB
+        fdm["inertia/pointmass-location-X-inches[2]"] = x0 + dx_in * lever
+        fdm["inertia/pointmass-location-Z-inches[2]"] = z0 + dz_in * lever
 
     def _trim(self, fdm: Any, flex: FlexMode | None, slosh: Slosh | None) -> tuple[float, float]:
         """Initial state on the steep glide at qbar_ref, alpha and elevon trimmed (Cm = 0)."""

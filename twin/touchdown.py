@@ -12,8 +12,19 @@ import numpy as np
 
 __all__ = ["Touchdown", "FlightLog", "STATUSES", "LOG_COLUMNS"]
 
-#: Every flight ends in exactly one of these.
-STATUSES = ("ok", "no_touchdown", "crashed", "diverged", "timeout", "error")
+#: Every flight ends in exactly one of these: ``undershoot``, ``overrun`` and ``off_side`` are
+#: touchdowns before the runway threshold, past its end or off its side (twin.Runway).
+STATUSES = (
+    "ok",
+    "no_touchdown",
+    "crashed",
+    "diverged",
+    "timeout",
+    "error",
+    "undershoot",
+    "overrun",
+    "off_side",
+)
 
 #: Columns of the flight log (one row per 25 Hz control cycle), with units in the names.
 LOG_COLUMNS = (
@@ -84,6 +95,8 @@ class Touchdown:
         Horizontal ground speed at that instant, kt.
     downrange_ft : float
         x of the main gear at that instant (past the threshold), ft.
+    crossrange_ft : float
+        Cross-track offset from the runway centre line at that instant (east +), ft.
     keas : float
         Equivalent airspeed at touchdown, kt.
     pitch_deg, alpha_deg : float
@@ -105,6 +118,7 @@ class Touchdown:
     sink_rate_fps: float = math.nan
     horizontal_velocity_kt: float = math.nan
     downrange_ft: float = math.nan
+    crossrange_ft: float = math.nan
     keas: float = math.nan
     pitch_deg: float = math.nan
     alpha_deg: float = math.nan

@@ -1,4 +1,4 @@
-"""The vehicle the twin flies: JSBSim model name, run-time aero scales and landing weight."""
+"""The vehicle the twin flies: JSBSim model name, run-time aero scales, landing weight and CG."""
 
 from __future__ import annotations
 
@@ -7,13 +7,17 @@ from dataclasses import dataclass, replace
 
 import aircraft
 
-__all__ = ["Vehicle", "SCALE_RANGE", "WEIGHT_RANGE_LB"]
+__all__ = ["Vehicle", "SCALE_RANGE", "GROUND_EFFECT_RANGE", "CG_SHIFT_RANGE_IN", "WEIGHT_RANGE_LB"]
 
 #: Allowed range of each multiplicative aero scale.
 SCALE_RANGE = (0.5, 1.5)
 #: Allowed landing weight, lb (orbiter-class: 200-230 klb typical; nominal end-of-mission limit
 #: 211 klb, JSC-07700 Vol. X as transcribed by the Smithsonian NASM).
 WEIGHT_RANGE_LB = (180_000.0, 250_000.0)
+#: Allowed scale on the ground-effect increments (0 = no ground effect).
+GROUND_EFFECT_RANGE = (0.0, 2.0)
+#: Allowed CG shift from the model's CG, in: x (aft +) and z (up +).
+CG_SHIFT_RANGE_IN = {"cg_dx_in": (-30.0, 30.0), "cg_dz_in": (-10.0, 10.0)}
 
 
 def _check_range(name: str, value: float, lo: float, hi: float) -> None:
@@ -36,6 +40,16 @@ class Vehicle:
     weight_lb : float or None
         Landing weight, lb; None = the model's own weight (215,000 lb for hv).  Extra (or
         missing) weight goes into a ballast point mass at the CG.
+    elevon, speedbrake : float
+        Effectiveness scales on the elevon and speedbrake increments of CL, CD and Cm
+        (``aero/scale/elevon``, ``aero/scale/speedbrake``), 0.5-1.5.
+    ground_effect : float
+        Scale on the ground-effect increments of CL, CD and Cm (``aero/scale/ground_effect``),
+        0-2.
+    cg_dx_in, cg_dz_in : float
+        CG shift from the model's CG, in (x aft +, -30..30; z up +, -10..10): a fixed weight
+        moves from the ballast to the model's CG-trim point mass, placed so that the CG moves by
+        exactly this much (the pitch inertia grows by < 0.4 % for a 10 in shift).
     """
 
     model: str = aircraft.DEFAULT_MODEL
@@ -43,24 +57,43 @@ class Vehicle:
     lift: float = 1.0
     pitch_moment: float = 1.0
     weight_lb: float | None = None
+    elevon: float = 1.0
+    speedbrake: float = 1.0
+    ground_effect: float = 1.0
+    cg_dx_in: float = 0.0
+    cg_dz_in: float = 0.0
 
     def __post_init__(self) -> None:
         if not isinstance(self.model, str) or not self.model:
             raise ValueError(f"model must be a non-empty model name, got {self.model!r}")
-        for name in ("drag", "lift", "pitch_moment"):
+        for name in ("drag", "lift", "pitch_moment", "elevon", "speedbrake"):
             _check_range(name, getattr(self, name), *SCALE_RANGE)
+        _check_range("ground_effect", self.ground_effect, *GROUND_EFFECT_RANGE)
+        for name, (lo, hi) in CG_SHIFT_RANGE_IN.items():
+            _check_range(name, getattr(self, name), lo, hi)
         if self.weight_lb is not None:
             _check_range("weight_lb", self.weight_lb, *WEIGHT_RANGE_LB)
 
     def perturbed(self, **scales: float) -> Vehicle:
-        """A copy with some aero scales (``drag``, ``lift``, ``pitch_moment``) or weight changed.
+        """A copy with some aero scales (``drag``, ``lift``, ``pitch_moment``, ...), the weight or
+        the CG changed.
 
         Examples
         --------
         >>> Vehicle().perturbed(drag=1.11, lift=0.99, pitch_moment=1.13).drag
         1.11
         """
-        allowed = {"drag", "lift", "pitch_moment", "weight_lb"}
+        allowed = {
+            "drag",
+            "lift",
+            "pitch_moment",
+            "weight_lb",
+            "elevon",
+            "speedbrake",
+            "ground_effect",
+            "cg_dx_in",
+            "cg_dz_in",
+        }
         unknown = set(scales) - allowed
         if unknown:
             raise ValueError(f"unknown perturbation {sorted(unknown)}; allowed {sorted(allowed)}")

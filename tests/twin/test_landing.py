@@ -116,9 +116,20 @@ def test_crosswind_holds_the_centre_line():
     assert 1.0 <= cross.sink_rate_fps <= 5.0
 
 
-@pytest.mark.parametrize("seed", [1, 2])
-def test_moderate_turbulence_lands(seed, nominal):
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_moderate_turbulence_at_full_milspec_intensity_lands(seed, nominal):
+    # W20 = 30 kt (MIL-F-8785C moderate): one flight may land hard, never past the gear limit
+    from twin.flight import sink_limit_fps
+
     td = flight(twin.Vehicle(), twin.Disturbances(turbulence="moderate", seed=seed))
     assert td.status == "ok", td.reason
-    assert 1.0 <= td.sink_rate_fps <= 6.0
+    assert 1.0 <= td.sink_rate_fps < sink_limit_fps(215_000.0)
     assert td.to_dict()["sink_rate_fps"] != nominal.sink_rate_fps
+
+
+def test_turbulence_intensity_is_full_milspec():
+    from twin.disturbances import TURBULENCE_WIND_20FT_KT
+
+    assert TURBULENCE_WIND_20FT_KT == {"none": 0.0, "light": 15.0, "moderate": 30.0, "severe": 45.0}
+    assert twin.Disturbances(turbulence="severe").w20_kt == 45.0
+    assert twin.Disturbances(turbulence="light", turbulence_w20_kt=20.0).w20_kt == 20.0

@@ -53,9 +53,15 @@ def test_sink_limit_follows_weight():
 
 def test_limits_for_a_flight():
     ref = SimpleNamespace(touchdown=SimpleNamespace(time_s=20.0, x_ft=2300.0), h_start_ft=10_000.0)
-    lim = FlightLimits.for_flight(ref, 230_000.0)
+    from twin.runway import Runway
+
+    lim = FlightLimits.for_flight(ref, 230_000.0, Runway())
     assert lim.t_max_s == 60.0
-    assert lim.x_runway_end_ft == 14_300.0
+    assert lim.x_runway_end_ft == 15_000.0  # the runway's end, not ALIP's touchdown + margin
+    assert (
+        FlightLimits.for_flight(ref, 230_000.0, Runway(length_ft=12_000.0)).x_runway_end_ft
+        == 12_000.0
+    )
     assert lim.h_climb_ft == 12_000.0
     assert lim.sink_limit_fps == pytest.approx(9.6 - 3.6 * 19 / 29)
     assert lim.v_min_keas == 120.0
@@ -115,8 +121,8 @@ def test_energy_runway_and_climb():
         "airborne at 119 KEAS (< 120): energy exhausted at x=1500 ft",
     )
     assert check_limits(state(x_ft=14_001.0, h_ft=30.0), Phase.FLARE, LIM) == (
-        "no_touchdown",
-        "still airborne 30 ft high past x=14000 ft (floated off the runway)",
+        "overrun",
+        "still airborne 30 ft high past x=14000 ft (floated past the runway end)",
     )
     assert check_limits(state(h_ft=12_001.0), Phase.STEEP, LIM) == (
         "no_touchdown",

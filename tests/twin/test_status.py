@@ -33,6 +33,7 @@ def test_energy_starved_vehicle_lands_hard_and_short():
 
 def test_tail_strike_without_attitude_protection(monkeypatch):
     monkeypatch.setattr(twin.guidance, "THETA_MAX_DEG", 30.0)
+    monkeypatch.setattr(twin.guidance, "K_N", 0.35)  # a brisk pull-up: the old load-factor gain
     ref = nominal_reference()
     floaty = Proxy(ref, iloads=Proxy(ref.iloads, hdot_final_fps=0.0))  # flare to level flight
     td = twin.fly(floaty, disturbances=OFF)

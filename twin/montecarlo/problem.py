@@ -86,7 +86,9 @@ class DispersedLanding:
         """Fly draw ``int(x[0])``; never raises."""
         t0 = time.perf_counter()
         draw = self.dispersions.draw(self.seed, int(round(float(x[0]))))
-        vehicle, disturbances = flight_inputs(draw, self.vehicle)
+        vehicle, disturbances = flight_inputs(
+            draw, self.vehicle, float(self.reference.touchdown.time_s)
+        )
         td = fly(self.reference, vehicle=vehicle, disturbances=disturbances, runway=self.runway)
         y = tuple(float(getattr(td, name)) for name in OUTPUTS)
         wall = time.perf_counter() - t0

@@ -17,6 +17,7 @@ from typing import Any
 
 from sbo.evaluators import Evaluator, Task
 from sbo.fingerprint import fingerprint_of
+from sbo.keys import MONTECARLO_PREFIX, montecarlo_key
 from sbo.records import EvaluationRecord
 from sbo.store import Store
 from twin.dispersions import Dispersions
@@ -35,8 +36,8 @@ SOURCE = "montecarlo"
 
 
 def flight_key(index: int) -> str:
-    """Store key of flight ``index`` (zero-padded so key order is index order)."""
-    return f"mc/{index:06d}"
+    """Store key of flight ``index`` (:func:`sbo.keys.montecarlo_key`)."""
+    return montecarlo_key(index)
 
 
 @dataclass(frozen=True)
@@ -98,7 +99,7 @@ def load_flights(store: Store) -> list[Flight]:
     """Every stored flight, in index order."""
     flights = []
     for rec in sorted(store.records(), key=lambda r: r.key):
-        if not rec.key.startswith("mc/"):
+        if not rec.key.startswith(MONTECARLO_PREFIX):
             continue
         draw = dict(zip(DRAW_NAMES, rec.inputs[1:], strict=True))
         outputs = dict(zip(OUTPUTS, rec.outputs, strict=True)) if rec.outputs else None

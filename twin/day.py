@@ -1,0 +1,108 @@
+"""The parts of a landing day beyond steady wind and turbulence: a discrete gust, sensor errors.
+
+Both are plain validated records that :class:`twin.Disturbances` carries; the flight applies
+them (:mod:`twin.flight`, :mod:`twin.sensing`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+
+__all__ = ["Gust", "SensorErrors"]
+
+
+def _finite(owner: str, name: str, value: float, lo: float, hi: float) -> None:
+    if not isinstance(value, int | float) or isinstance(value, bool) or not math.isfinite(value):
+        raise ValueError(f"{owner}.{name} must be a finite number in [{lo}, {hi}], got {value!r}")
+    if not lo <= value <= hi:
+        raise ValueError(f"{owner}.{name}={value!r} is out of range [{lo}, {hi}]")
+
+
+@dataclass(frozen=True)
+class Gust:
+    """One discrete 1 - cos gust (MIL-F-8785C shape; JSBSim ``atmosphere/cosine-gust``).
+
+    Attributes
+    ----------
+    vertical_fps : float
+        Peak vertical gust, ft/s, up + (|v| <= 30).
+    horizontal_fps : float
+        Peak along-track gust, ft/s, headwind + (|v| <= 30).
+    start_s : float
+        Flight time when the gust starts, s (>= 0).
+    ramp_s : float
+        Ramp-up and ramp-down time, s (0.2-10); the gust holds its peak for the same time.
+    """
+
+    vertical_fps: float
+    horizontal_fps: float
+    start_s: float
+    ramp_s: float = 2.0
+
+    def __post_init__(self) -> None:
+        _finite("gust", "vertical_fps", self.vertical_fps, -30.0, 30.0)
+        _finite("gust", "horizontal_fps", self.horizontal_fps, -30.0, 30.0)
+        _finite("gust", "start_s", self.start_s, 0.0, 1e4)
+        _finite("gust", "ramp_s", self.ramp_s, 0.2, 10.0)
+
+    @property
+    def magnitude_fps(self) -> float:
+        """Peak gust speed, ft/s."""
+        return math.hypot(self.vertical_fps, self.horizontal_fps)
+
+
+@dataclass(frozen=True)
+class SensorErrors:
+    """Navigation and air-data errors of what the guidance and control read.
+
+    Biases are constant over a flight; noises are white, one draw per 25 Hz cycle, from
+    ``seed``. The touchdown outputs are always true states.
+
+    Attributes
+    ----------
+    altitude_bias_ft, altitude_noise_ft : float
+        Radar-altitude bias and noise (1 sigma), ft.
+    airspeed_bias_kt : float
+        Equivalent-airspeed bias, kt.
+    nz_bias_g, nz_noise_g : float
+        Normal-accelerometer bias and noise, g.
+    q_bias_dps, q_noise_dps : float
+        Pitch-rate-gyro bias and noise, deg/s.
+    seed : int
+        Seed of the noise (0 <= seed < 2**31).
+    """
+
+    altitude_bias_ft: float = 0.0
+    altitude_noise_ft: float = 0.0
+    airspeed_bias_kt: float = 0.0
+    nz_bias_g: float = 0.0
+    nz_noise_g: float = 0.0
+    q_bias_dps: float = 0.0
+    q_noise_dps: float = 0.0
+    seed: int = 0
+
+    _LIMITS = {
+        "altitude_bias_ft": (-50.0, 50.0),
+        "altitude_noise_ft": (0.0, 10.0),
+        "airspeed_bias_kt": (-15.0, 15.0),
+        "nz_bias_g": (-0.1, 0.1),
+        "nz_noise_g": (0.0, 0.1),
+        "q_bias_dps": (-1.0, 1.0),
+        "q_noise_dps": (0.0, 1.0),
+    }
+
+    def __post_init__(self) -> None:
+        for name, (lo, hi) in self._LIMITS.items():
+            _finite("sensors", name, getattr(self, name), lo, hi)
+        if (
+            not isinstance(self.seed, int)
+            or isinstance(self.seed, bool)
+            or not 0 <= self.seed < 2**31
+        ):
+            raise ValueError(f"sensors.seed={self.seed!r} is out of range [0, 2**31)")
+
+    @classmethod
+    def field_names(cls) -> tuple[str, ...]:
+        """The error fields (all but ``seed``)."""
+        return tuple(f.name for f in fields(cls) if f.name != "seed")
