@@ -18,7 +18,8 @@ one-line message. TOML layout (every section and key optional; unknown keys are 
                  (a file name or a table); landing problem only (:class:`sbo.robust.RobustConfig`)
 
 ``--robust N`` (or a ``[robust]`` table) scores every query over N dispersed flights
-(docs/robust.md); ``--robust N`` overrides ``robust.n``.
+(docs/robust.md); ``--robust N`` overrides ``robust.n``. A robust run's initial design defaults
+to :data:`sbo.robust.ROBUST_N_INITIAL` (100) points instead of 400, as each costs N flights.
 """
 
 from __future__ import annotations
@@ -41,7 +42,7 @@ from sbo.config import (
     TuningConfig,
     from_dict,
 )
-from sbo.robust import RobustConfig
+from sbo.robust import ROBUST_N_INITIAL, RobustConfig
 
 __all__ = ["RunPlan", "build_parser", "parse"]
 
@@ -164,7 +165,8 @@ def build_parser() -> argparse.ArgumentParser:
         type=_positive_int,
         metavar="N",
         help="robust design: score every query over N dispersed flights (CVaR 90 %% of the "
-        "per-flight landing loss by default; [robust] in the config sets the rest)",
+        "per-flight landing loss by default; [robust] in the config sets the rest; the "
+        "initial design defaults to 100 points)",
     )
     a("--seed", type=_positive_int, metavar="N", help="root seed (default 0)")
     a("--out", metavar="DIR", help="output directory (default runs/sbo)")
@@ -247,6 +249,8 @@ def parse(argv: Sequence[str] | None = None) -> RunPlan:
             SearchConfig,
             _merge(data.get("search", {}), starts=args.starts, steps=args.steps),
             "search",
+    if "n_initial" not in loop_d and (args.robust is not None or "robust" in data):
+        loop_d["n_initial"] = ROBUST_N_INITIAL  # N flights per query: a smaller design
         ),
         stop=from_dict(StopConfig, data.get("stop", {}), "stop"),
     )

@@ -46,6 +46,7 @@ from sbo.problems.protocol import Outcome
 
 __all__ = [
     "ROBUST_LOSS",
+    "ROBUST_N_INITIAL",
     "STATISTICS",
     "TARGETS",
     "RobustConfig",
@@ -61,6 +62,9 @@ __all__ = [
 STATISTICS: tuple[str, ...] = ("mean", "mean_std", "cvar", "exceedance")
 #: What the surrogate learns: the scalar robust loss, or it plus per-output statistics.
 TARGETS: tuple[str, ...] = ("loss", "stats")
+#: Initial-design size of a robust run unless set (each point costs N flights; the still-air
+#: default is 400).
+ROBUST_N_INITIAL = 100
 #: Name of the robust-loss output of a robust query.
 ROBUST_LOSS = "robust_loss"
 _TURBULENCE = ("none", "light", "moderate", "severe")

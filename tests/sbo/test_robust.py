@@ -178,6 +178,9 @@ def test_flag_overrides_the_table():
 
     assert parse([]).robust is None
     assert parse(["--robust", "8"]).robust == RobustConfig(n=8)
+    assert parse([]).loop.n_initial == 400  # still air: unchanged
+    assert parse(["--robust", "8"]).loop.n_initial == 100  # robust: each point costs N flights
+    assert parse(["--robust", "8", "--initial", "30"]).loop.n_initial == 30
 
 
 # ------------------------------------------------------------------ the expanding evaluator
