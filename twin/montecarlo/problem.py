@@ -25,6 +25,8 @@ from twin.vehicle import Vehicle
 
 __all__ = ["DispersedLanding", "DRAW_NAMES"]
 
+#: Largest draw index (the box of ``index``; fixed, so a resumed run may add flights).
+MAX_INDEX = 2**31 - 1
 #: Names of the drawn values, in input-vector order after ``index``.
 DRAW_NAMES: tuple[str, ...] = tuple(DEFAULT_SOURCES)
 
@@ -44,7 +46,7 @@ class DispersedLanding:
     seed : int
         Seed of the draws (a draw is ``dispersions.draw(seed, index)``).
     n : int
-        Number of flights (the box of ``index`` is [0, n - 1]).
+        Number of flights of the run (the box of ``index`` is [0, :data:`MAX_INDEX`]).
     runway : twin.Runway
         Runway the touchdown is classified on.
     """
@@ -74,7 +76,7 @@ class DispersedLanding:
         self.runway = runway
         self.input_names = ("index", *DRAW_NAMES)
         self.bounds = np.array(
-            [[0.0, float(max(n - 1, 0))], *(list(HARD_LIMITS[k]) for k in DRAW_NAMES)]
+            [[0.0, float(MAX_INDEX)], *(list(HARD_LIMITS[k]) for k in DRAW_NAMES)]
         )
 
     def vector(self, index: int) -> tuple[float, ...]:
