@@ -29,3 +29,29 @@ def simulation_version() -> str:
             digest.update(path.relative_to(root.parent).as_posix().encode())
             digest.update(path.read_bytes())
     return digest.hexdigest()[:16]
+
+
+def source_state() -> dict[str, object]:
+    """Provenance of a published figure: the git commit of the checkout the code runs from,
+    whether its tree is clean, and :func:`simulation_version`.
+
+    ``commit`` is ``""`` and ``clean`` is None outside a git checkout (an installed package).
+    """
+    import subprocess
+
+    def git(*args: str) -> str | None:
+        try:
+            out = subprocess.run(
+                ["git", *args], cwd=_ROOT, capture_output=True, text=True, timeout=10
+            )
+        except (OSError, subprocess.SubprocessError):
+            return None
+        return out.stdout.strip() if out.returncode == 0 else None
+
+    commit = git("rev-parse", "HEAD")
+    status = git("status", "--porcelain", "--untracked-files=no") if commit else None
+    return {
+        "commit": commit or "",
+        "clean": None if status is None else status == "",
+        "simulation_version": simulation_version(),
+    }

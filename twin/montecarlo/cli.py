@@ -141,6 +141,7 @@ def _fly(args: Any, config: Any, reference: Any, store: Any, evaluator: Any, out
     from sbo.store_errors import StoreError
     from twin.montecarlo.report import write_report
     from twin.montecarlo.run import run_montecarlo, write_summary
+    from twin.version import source_state
 
     t0 = time.perf_counter()
     already = len(store)
@@ -185,6 +186,7 @@ def _fly(args: Any, config: Any, reference: Any, store: Any, evaluator: Any, out
             "iloads": config.iloads.to_dict(),
             "vehicle": repr(config.vehicle),
             "seed": config.seed,
+            "source": source_state(),
             "wall_s": time.perf_counter() - t0,
         },
     )

@@ -68,6 +68,7 @@ def test_small_run_writes_summary_report_and_figures(tmp_path, capsys):
         "any_failure",
     }
     assert summary["dispersions"]["turbulence"] == "moderate"
+    assert len(summary["source"]["commit"]) == 40 and summary["source"]["clean"] in (True, False)
     for stem in ("footprint", "histograms", "statuses", "drivers"):
         assert (out / f"{stem}.png").stat().st_size > 1000
         assert (out / f"{stem}.csv").read_text().count("\n") >= 1
@@ -136,7 +137,7 @@ def test_kill_9_then_resume_equals_uninterrupted(tmp_path):
         [*cmd, "--out", str(cut), "--resume"], check=True, env=env, cwd=ROOT, capture_output=True
     )
     assert _records(cut / "store.sqlite") == _records(ref / "store.sqlite")
-    strip = lambda d: {k: v for k, v in d.items() if k != "wall_s"}  # noqa: E731
+    strip = lambda d: {k: v for k, v in d.items() if k not in ("wall_s", "source")}  # noqa: E731
     assert strip(json.loads((cut / "summary.json").read_text())) == strip(
         json.loads((ref / "summary.json").read_text())
     )
