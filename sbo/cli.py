@@ -4,7 +4,8 @@ Precedence: built-in defaults < ``--config`` TOML < flags. Every invalid flag, k
 :class:`~sbo.config.ConfigError` that :func:`sbo.optimize.main` turns into exit code 2 with a
 one-line message. TOML layout (every section and key optional; unknown keys are errors)::
 
-    [run]        problem, seed, out, store, run_id, workers, dask, timeout_s, aero, quiet
+    [run]        problem, method, seed, out, store, run_id, workers, dask, timeout_s, aero, quiet
+    [method]     options of a baseline method (e.g. sigma0 = 0.1; see :mod:`sbo.methods`)
     [loop]       n_initial, max_iterations, retune_every, failure_policy
     [hyper]      n_layers, width, lr, batch_size, weight_decay   (used when tuning.n_trials = 0)
     [train]      max_epochs, patience, val_fraction, threads
@@ -57,6 +58,7 @@ _SECTIONS = (
     "stop",
     "objective",
     "robust",
+    "method",
 )
 
 
@@ -65,6 +67,7 @@ class RunSettings:
     """The ``[run]`` section: what to optimise, where to store it, how to evaluate."""
 
     problem: str = "landing"
+    method: str = "surrogate"
     seed: int = 0
     out: str = "runs/sbo"
     store: str = ""
@@ -107,6 +110,7 @@ class RunPlan:
     overwrite: bool = False
     problem_config: dict[str, Any] = field(default_factory=dict)
     robust: RobustConfig | None = None
+    method_options: dict[str, Any] = field(default_factory=dict)
 
     @property
     def out_dir(self) -> Path:
@@ -142,6 +146,13 @@ def build_parser() -> argparse.ArgumentParser:
         help="landing | an analytic problem (landing-like, quadratic, branin, "
         "rosenbrock, ...) | module:function (a Python callable; [problem] in the config gives "
         "inputs/outputs) | cmd:COMMAND (external program exchanging JSON)",
+    )
+    a(
+        "--method",
+        metavar="NAME",
+        help="optimiser: surrogate (default) | sobol | botorch | botorch-exclude | "
+        "botorch-constrained | botorch-composite | cmaes | cmaes-resample | hebo "
+        "(options in [method]; docs/benchmarks.md)",
     )
     a("--initial", type=_positive_int, metavar="N", help="initial Sobol design size (default 400)")
     a("--iterations", type=_positive_int, metavar="N", help="max surrogate iterations (default 30)")
@@ -216,6 +227,7 @@ def parse(argv: Sequence[str] | None = None) -> RunPlan:
         _merge(
             data.get("run", {}),
             problem=args.problem,
+            method=args.method,
             seed=args.seed,
             out=args.out,
             store=args.store,
@@ -237,6 +249,8 @@ def parse(argv: Sequence[str] | None = None) -> RunPlan:
     loop_d = _merge(
         loop_table, n_initial=args.initial, max_iterations=args.iterations, seed=run.seed
     )
+    if "n_initial" not in loop_d and (args.robust is not None or "robust" in data):
+        loop_d["n_initial"] = ROBUST_N_INITIAL  # N flights per query: a smaller design
     loop = from_dict(LoopConfig, loop_d, "loop")
     loop = dataclasses.replace(
         loop,
@@ -249,8 +263,6 @@ def parse(argv: Sequence[str] | None = None) -> RunPlan:
             SearchConfig,
             _merge(data.get("search", {}), starts=args.starts, steps=args.steps),
             "search",
-    if "n_initial" not in loop_d and (args.robust is not None or "robust" in data):
-        loop_d["n_initial"] = ROBUST_N_INITIAL  # N flights per query: a smaller design
         ),
         stop=from_dict(StopConfig, data.get("stop", {}), "stop"),
     )
@@ -266,6 +278,7 @@ def parse(argv: Sequence[str] | None = None) -> RunPlan:
         overwrite=args.overwrite,
         problem_config=dict(data.get("problem", {})),
         robust=robust,
+        method_options=dict(data.get("method", {})),
     )
 
 

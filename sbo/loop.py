@@ -37,10 +37,6 @@ from sbo.keys import (
     NOMINAL,
     initial_key,
     is_initial_data,
-    is_loop_key,
-    iteration_key,
-    iteration_of,
-    proposal_meta_key,
     source_of,
 )
 from sbo.objective import Objective
@@ -114,9 +110,9 @@ class Loop:
         self.evaluator = evaluator
         self.progress = progress
         self.run_id = self.store.run_id
-        # only this loop's own keys: a shared run may also hold baseline/<method>/* records
+        # only this method's own keys: a shared run may also hold other methods' queries
         self._records: dict[str, EvaluationRecord] = {
-            r.key: r for r in self.store.records() if is_loop_key(r.key)
+            r.key: r for r in self.store.records() if self.owns(r.key)
         }
         self._meta: dict[str, Any] = {}
         self._pending = None
@@ -128,6 +124,27 @@ class Loop:
         self.nominal = self.bounds.mean(axis=1) if nominal is None else np.asarray(nominal, float)
         self._put_meta("config", to_dict(cfg))
         self._put_meta("objective", objective.to_dict())
+
+    #: the method this driver runs (``results.json`` "method"; :mod:`sbo.methods` has the others)
+    method: str = "surrogate"
+    #: key prefix of the method's queries (:mod:`sbo.keys`; baselines: ``baseline/<method>/``)
+    query_prefix: str = ITERATION_PREFIX
+
+    def query_key(self, i: int) -> str:
+        """Store key of the method's query ``i`` (the surrogate's: :func:`sbo.keys.iteration_key`)."""
+        return f"{self.query_prefix}{i:06d}"
+
+    def owns(self, key: str) -> bool:
+        """True for the keys of this run's method: the initial data and its queries."""
+        return is_initial_data(key) or key.startswith(self.query_prefix)
+
+    def method_info(self) -> dict[str, Any]:
+        """``{"name", "settings"}`` of the method, for ``results.json``."""
+        drop = ("n_initial", "max_iterations", "seed", "stop")  # the run's, shared by every method
+        return {
+            "name": self.method,
+            "settings": {k: v for k, v in to_dict(self.config).items() if k not in drop},
+        }
 
     # ------------------------------------------------------------------ metadata
     def _put_meta(self, key: str, value: Any) -> None:
@@ -154,13 +171,13 @@ class Loop:
     @property
     def iterations_done(self) -> int:
         """Surrogate iterations whose query has been told."""
-        return sum(1 for k in self._records if k.startswith(ITERATION_PREFIX))
+        return sum(1 for k in self._records if k.startswith(self.query_prefix))
 
     def best_record(self, before_iteration: int | None = None) -> EvaluationRecord | None:
         """Lowest-loss successful record (ties: first key), optionally before an iteration."""
         best, best_loss = None, math.inf
         for rec in self.records:
-            if before_iteration is not None and rec.key.startswith(ITERATION_PREFIX):
+            if before_iteration is not None and rec.key.startswith(self.query_prefix):
                 if rec.iteration >= before_iteration:
                     continue
             loss = self.loss(rec)
@@ -234,12 +251,12 @@ class Loop:
             if x is None:
                 reason = no_proposal_reason(stats)
             else:
-                prev = self._records.get(iteration_key(i - 1)) if i > 0 else None
+                prev = self._records.get(self.query_key(i - 1)) if i > 0 else None
                 if proposal_repeats(prev, x, self.bounds, self.config.stop.repeat_tol):
                     reason = REPEATS
                 else:
-                    self._put_meta(proposal_meta_key(i), stats)
-                    self._pending = _task(iteration_key(i), x)
+                    self._put_meta(f"proposal/{self.query_key(i)}", stats)
+                    self._pending = _task(self.query_key(i), x)
                     return [self._pending]
         self._stop_reason = reason
         self._put_meta("stop_reason", reason)
@@ -260,10 +277,11 @@ class Loop:
         key = task.key
         if key in self._records:
             raise ValueError(f"{key!r} was already told")
-        if not is_loop_key(key):
+        if not self.owns(key):
             raise ValueError(f"{key!r} is not a key this loop asked for")
+        i = -1 if is_initial_data(key) else int(key[len(self.query_prefix) :])
         rec = EvaluationRecord.from_outcome(
-            key, self.run_id, iteration_of(key), source_of(key), self.config.seed, task.x, outcome
+            key, self.run_id, i, source_of(key), self.config.seed, task.x, outcome
         )
         rec = self.store.add(rec)
         self._records[key] = rec
@@ -332,10 +350,10 @@ class Loop:
         """One :class:`IterationStats` per iteration told so far."""
         out = []
         for i in range(self.iterations_done):
-            rec = self._records.get(iteration_key(i))
+            rec = self._records.get(self.query_key(i))
             if rec is None:
                 break
-            stats = self._get_meta(proposal_meta_key(i)) or {}
+            stats = self._get_meta(f"proposal/{self.query_key(i)}") or {}
             pred = stats.get("predicted_loss")
             out.append(
                 IterationStats(
@@ -372,6 +390,7 @@ class Loop:
             run_id=self.run_id,
             hyper=dict(hyper),
             targets=dict(zip(self.problem.output_names, self.objective.targets, strict=True)),
+            method=self.method_info(),
             extra={
                 "failure_policy": self.config.failure_policy,
                 "initial_best_loss": init if math.isfinite(init) else None,

@@ -94,7 +94,26 @@ def _fingerprint(problem: Any, objective: Objective, plan: RunPlan) -> dict:
     for volatile in ("max_iterations", "stop"):  # may change between resumes
         decisions.pop(volatile)
     extra = problem.fingerprint_extra() if hasattr(problem, "fingerprint_extra") else {}
+    if plan.run.method != "surrogate":  # (the surrogate's stores keep their old fingerprint)
+        extra["method"] = {"name": plan.run.method, "options": plan.method_options}
     return fingerprint_of(problem, objective=objective.to_dict(), loop=decisions, **extra)
+
+
+def _check_method(plan: RunPlan, problem: Any, objective: Objective, config: Any) -> None:
+    """Unknown ``--method`` or a bad ``[method]`` option: a :class:`ConfigError` before any run."""
+    from sbo.methods import METHODS, make_baseline_for
+
+    name = plan.run.method
+    if name not in METHODS:
+        raise ConfigError(f"unknown --method {name!r}; known: {', '.join(METHODS)}")
+    if name == "surrogate":
+        if plan.method_options:
+            raise ConfigError("[method] options apply to baseline methods, not 'surrogate'")
+        return
+    try:
+        make_baseline_for(name, len(problem.input_names), config, objective, plan.method_options)
+    except ValueError as exc:
+        raise ConfigError(str(exc)) from None
 
 
 def _open_store(plan: RunPlan, fingerprint: dict):
@@ -158,6 +177,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             raise ConfigError(
                 f"stop.tolerances name unknown outputs {unknown}; known: {problem.output_names}"
             )
+        _check_method(plan, problem, objective, loop_cfg)
         from sbo.evaluators import EvaluatorError, make_evaluator
 
         try:
@@ -183,16 +203,18 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
 
     from sbo import export
-    from sbo.loop import Loop
+    from sbo.methods import make_method
     from sbo.report import write_report
     from sbo.store import StoreError
 
     try:
         with store:
-            loop = Loop(
+            loop = make_method(
+                plan.run.method,
                 problem,
                 objective,
                 loop_cfg,
+                options=plan.method_options,
                 store=store,
                 evaluator=evaluator,
                 progress=not plan.run.quiet,
@@ -213,7 +235,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                 export.export_csv(evaluator.store, out / "flights.csv")
             if importlib.util.find_spec("pyarrow") is not None:  # optional extra
                 export.export_parquet(store, out / "evaluations.parquet")
-            report = write_report(result, out, title=f"SBO run: {plan.run.problem}")
+            method = "" if plan.run.method == "surrogate" else f" (method {plan.run.method})"
+            report = write_report(result, out, title=f"SBO run: {plan.run.problem}{method}")
     except (StoreError, OSError) as exc:  # e.g. disk full mid-run: what is stored is kept
         first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         print(

@@ -139,6 +139,11 @@ class Result:
         Hyper-parameters used (last tuned), as a dict.
     targets : dict of str to float
         Objective targets, for reports.
+    method : dict
+        ``{"name": ..., "settings": {...}}``: the method that ran (:mod:`sbo.methods`) and its
+        settings (empty for results written before methods were named).
+    extra : dict
+        Method-specific figures (failure policy, initial best loss, ...).
     """
 
     nominal: Point | None
@@ -153,6 +158,7 @@ class Result:
     hyper: dict[str, Any] = field(default_factory=dict)
     targets: dict[str, float] = field(default_factory=dict)
     extra: dict[str, Any] = field(default_factory=dict)
+    method: dict[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         if self.n_evaluations < 0 or self.n_initial < 0 or self.iterations < 0:
@@ -185,6 +191,7 @@ class Result:
             "hyper": self.hyper,
             "targets": self.targets,
             "history": [h.to_dict() for h in self.history],
+            "method": self.method,
             "extra": self.extra,
         }
 

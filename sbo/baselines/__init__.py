@@ -1,4 +1,5 @@
-"""Baselines for the sample-efficiency benchmark: Sobol quasi-random search, BoTorch GP, CMA-ES.
+"""Baselines: Sobol quasi-random search, BoTorch GP (penalised, constrained, composite), CMA-ES
+(rank-last, resample) and HEBO; in the product behind ``--method`` (:mod:`sbo.methods`).
 
 Each is a :class:`Baseline` (ask/tell in the unit cube) that continues from the surrogate loop's
 initial data; :func:`run_baseline` drives one against a problem and stores its evaluations with
@@ -13,39 +14,51 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
+from sbo.baselines.botorch_feasible import BoTorchComposite, BoTorchConstrained
 from sbo.baselines.botorch_gp import BoTorchGP
-from sbo.baselines.cmaes_search import CMAESSearch
+from sbo.baselines.cmaes_search import CMAESResample, CMAESSearch
 from sbo.baselines.common import (
     Baseline,
     initial_records,
     record_loss,
+    record_outputs,
     run_baseline,
     to_physical,
     to_unit,
 )
+from sbo.baselines.hebo_search import HEBOSearch
 from sbo.baselines.sobol_search import SobolSearch
 from sbo.keys import baseline_key
 
 __all__ = [
     "BASELINES",
     "Baseline",
+    "BoTorchComposite",
+    "BoTorchConstrained",
     "BoTorchGP",
+    "CMAESResample",
     "CMAESSearch",
+    "HEBOSearch",
     "SobolSearch",
     "baseline_key",
     "initial_records",
     "make_baseline",
     "record_loss",
+    "record_outputs",
     "run_baseline",
     "to_physical",
     "to_unit",
 ]
 
-#: Baselines by method name (the name used in store keys).
+#: Baselines by method name (the name used in store keys); HEBO (optional package, slow) and the
+#: named variants are in :data:`sbo.methods.METHODS`.
 BASELINES: dict[str, Callable[..., Baseline]] = {
     SobolSearch.name: SobolSearch,
     BoTorchGP.name: BoTorchGP,
+    BoTorchConstrained.name: BoTorchConstrained,
+    BoTorchComposite.name: BoTorchComposite,
     CMAESSearch.name: CMAESSearch,
+    CMAESResample.name: CMAESResample,
 }
 
 

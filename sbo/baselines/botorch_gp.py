@@ -58,6 +58,8 @@ class BoTorchGP(Baseline):
         Candidates scored to choose the restarts' initial points.
     threads : int
         torch threads during a proposal.
+    maxiter : int, optional
+        L-BFGS-B iterations per restart (default: BoTorch's, 200).
     """
 
     name = "botorch"
@@ -72,6 +74,7 @@ class BoTorchGP(Baseline):
         num_restarts: int = 10,
         raw_samples: int = 512,
         threads: int = 1,
+        maxiter: int | None = None,
     ) -> None:
         super().__init__(d, seed)
         if failure_policy not in ("exclude", "penalty"):
@@ -87,6 +90,9 @@ class BoTorchGP(Baseline):
         self.num_restarts = int(num_restarts)
         self.raw_samples = int(raw_samples)
         self.threads = int(threads)
+        if maxiter is not None and maxiter < 1:
+            raise ValueError(f"BoTorchGP.maxiter must be >= 1, got {maxiter}")
+        self.maxiter = maxiter
         self._hyper_state: dict | None = None
 
     def training_data(self) -> tuple[np.ndarray, np.ndarray]:
@@ -96,14 +102,47 @@ class BoTorchGP(Baseline):
             return self.U[ok], self.losses[ok]
         return self.U, np.where(ok, self.losses, self.worst_loss())
 
-    def _propose(self) -> np.ndarray:
+    def settings(self) -> dict:
+        """The options this instance runs with (``results.json``)."""
+        return {
+            "seed": self.seed,
+            "failure_policy": self.failure_policy,
+            "outcome": self.outcome,
+            "num_restarts": self.num_restarts,
+            "raw_samples": self.raw_samples,
+        }
+
+    def _fit(self, model) -> None:
+        """Fit ``model``'s hyper-parameters, warm-started from the previous proposal's."""
+        from botorch.fit import fit_gpytorch_mll
+        from gpytorch.mlls import ExactMarginalLogLikelihood
+
+        if self._hyper_state is not None:
+            model.load_state_dict(self._hyper_state, strict=False)
+        fit_gpytorch_mll(ExactMarginalLogLikelihood(model.likelihood, model))
+        self._hyper_state = {
+            k: v.detach().clone()
+            for k, v in model.state_dict().items()
+            if k.startswith(("likelihood.", "covar_module.", "mean_module."))
+        }
+
+    def _acquisition(self, U: np.ndarray, loss: np.ndarray, seed: int):
+        """GP on ``-log(loss)`` (or ``-loss``) of the training data and its LogEI."""
         import torch
         from botorch.acquisition import LogExpectedImprovement
-        from botorch.fit import fit_gpytorch_mll
         from botorch.models import SingleTaskGP
         from botorch.models.transforms.outcome import Standardize
+
+        X = torch.as_tensor(U, dtype=torch.float64)
+        y = np.log(np.maximum(loss, 1e-12)) if self.outcome == "log" else loss
+        Y = -torch.as_tensor(y, dtype=torch.float64).unsqueeze(-1)
+        model = SingleTaskGP(X, Y, outcome_transform=Standardize(m=1))
+        self._fit(model)
+        return LogExpectedImprovement(model, best_f=Y.max())
+
+    def _propose(self) -> np.ndarray:
+        import torch
         from botorch.optim import optimize_acqf
-        from gpytorch.mlls import ExactMarginalLogLikelihood
 
         from sbo.proposal import derive_seed
         from sbo.surrogate import torch_threads
@@ -117,19 +156,7 @@ class BoTorchGP(Baseline):
         with torch.random.fork_rng(), torch_threads(self.threads), warnings.catch_warnings():
             warnings.simplefilter("ignore")  # input-scaling / optimisation-restart chatter
             torch.manual_seed(seed)
-            X = torch.as_tensor(U, dtype=torch.float64)
-            y = np.log(np.maximum(loss, 1e-12)) if self.outcome == "log" else loss
-            Y = -torch.as_tensor(y, dtype=torch.float64).unsqueeze(-1)
-            model = SingleTaskGP(X, Y, outcome_transform=Standardize(m=1))
-            if self._hyper_state is not None:
-                model.load_state_dict(self._hyper_state, strict=False)
-            fit_gpytorch_mll(ExactMarginalLogLikelihood(model.likelihood, model))
-            self._hyper_state = {
-                k: v.detach().clone()
-                for k, v in model.state_dict().items()
-                if k.startswith(("likelihood.", "covar_module.", "mean_module."))
-            }
-            acq = LogExpectedImprovement(model, best_f=Y.max())
+            acq = self._acquisition(U, loss, seed)
             bounds = torch.stack([torch.zeros(self.d), torch.ones(self.d)]).to(torch.float64)
             cand, _ = optimize_acqf(
                 acq,
@@ -137,7 +164,8 @@ class BoTorchGP(Baseline):
                 q=1,
                 num_restarts=self.num_restarts,
                 raw_samples=self.raw_samples,
-                options={"seed": seed % 2**31},
+                options={"seed": seed % 2**31}
+                | ({} if self.maxiter is None else {"maxiter": self.maxiter}),
             )
         u = cand.detach().cpu().numpy().reshape(self.d)
         return u if np.all(np.isfinite(u)) else np.full(self.d, 0.5)

@@ -53,6 +53,14 @@ class CMAESSearch(Baseline):
         self._es = None
         self._generation: list[tuple[np.ndarray, float]] = []
 
+    def settings(self) -> dict:
+        return {
+            "seed": self.seed,
+            "sigma0": self.sigma0,
+            "population_size": self.population_size,
+            "infeasible": "rank last",
+        }
+
     @property
     def x0(self) -> np.ndarray:
         """The start point: best initial point (box centre when every initial point failed)."""
@@ -88,3 +96,58 @@ class CMAESSearch(Baseline):
 
     def __repr__(self) -> str:
         return f"CMAESSearch(d={self.d}, seed={self.seed}, sigma0={self.sigma0})"
+
+
+class CMAESResample(CMAESSearch):
+    """CMA-ES that **resamples** infeasible candidates instead of ranking them last.
+
+    The standard treatment of infeasible solutions in CMA-ES (Hansen, "The CMA Evolution
+    Strategy: A Tutorial", resampling): a candidate whose simulation failed is dropped from its
+    generation and a new candidate is drawn from the same search distribution; the generation
+    is told to the strategy once it holds ``population_size`` successful candidates, so the
+    distribution is adapted on feasible points only. Each failed draw still costs its
+    simulation (here feasibility is only known by simulating). After ``max_resamples`` failures
+    within one generation (default: the population size), further failures of that generation
+    are ranked last (the worst finite loss seen), so that a distribution sitting in a failing
+    region still moves.
+
+    ``sigma0`` default 0.2 (unit cube): chosen from a measured sweep, see docs/benchmarks.md
+    ("CMA-ES step size").
+    """
+
+    name = "cmaes-resample"
+
+    def __init__(
+        self,
+        d: int,
+        seed: int,
+        *,
+        sigma0: float = 0.2,
+        population_size: int | None = None,
+        max_resamples: int | None = None,
+    ) -> None:
+        super().__init__(d, seed, sigma0=sigma0, population_size=population_size)
+        if max_resamples is not None and max_resamples < 0:
+            raise ValueError(f"CMAESResample.max_resamples must be >= 0, got {max_resamples}")
+        self.max_resamples = max_resamples
+        self._failed_in_generation = 0
+        self.n_resampled = 0
+
+    def settings(self) -> dict:
+        s = super().settings()
+        s.update(infeasible="resample", max_resamples=self.max_resamples)
+        return s
+
+    def _tell(self, u: np.ndarray, loss: float) -> None:
+        if not np.isfinite(loss):
+            self._failed_in_generation += 1
+            limit = self._es.population_size if self.max_resamples is None else self.max_resamples
+            if self._failed_in_generation <= limit:
+                self.n_resampled += 1
+                return  # dropped: the next ask() draws a replacement
+        self._generation.append((u, loss))
+        if len(self._generation) == self._es.population_size:
+            worst = self.worst_loss()
+            self._es.tell([(v, x if np.isfinite(x) else worst) for v, x in self._generation])
+            self._generation = []
+            self._failed_in_generation = 0

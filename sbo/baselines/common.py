@@ -9,6 +9,9 @@ Every baseline is an ask/tell optimiser in the **unit cube** ``u = (x - lo) / (h
   telling returns the same point);
 * :meth:`Baseline.tell` gives back its loss.
 
+Both also take the simulated **outputs** (``outputs``: (N, n) and (n,), NaN where the simulation
+failed) for the methods that model them (the composite GP); the others ignore them.
+
 :func:`run_baseline` continues one baseline from the initial records of a run: it evaluates one
 point per iteration (the same budget as the loop's iterations) and stores each as an
 :class:`~sbo.records.EvaluationRecord` with source ``"baseline"`` and key
@@ -41,6 +44,7 @@ __all__ = [
     "Baseline",
     "initial_records",
     "record_loss",
+    "record_outputs",
     "run_baseline",
     "to_physical",
     "to_unit",
@@ -62,6 +66,13 @@ def to_physical(u: np.ndarray, bounds: np.ndarray) -> np.ndarray:
 def record_loss(record: EvaluationRecord, objective: Objective) -> float:
     """Loss of a record's outputs, exactly as :meth:`sbo.Loop.loss` (``inf`` when it failed)."""
     return float(objective(np.asarray(record.outputs))) if record.ok else math.inf
+
+
+def record_outputs(record: EvaluationRecord, n: int) -> np.ndarray:
+    """A record's outputs, shape (n,); NaN when it failed."""
+    if not record.ok or record.outputs is None:
+        return np.full(n, np.nan)
+    return np.asarray(record.outputs, dtype=float)
 
 
 def initial_records(records: Iterable[EvaluationRecord]) -> list[EvaluationRecord]:
@@ -91,14 +102,21 @@ class Baseline(abc.ABC):
         self.seed = int(seed)
         self.U = np.empty((0, self.d))
         self.losses = np.empty(0)
+        self.Y: np.ndarray | None = None  # outputs (N, n), NaN where failed; None: not given
         self.n_initial = 0
         self._pending: np.ndarray | None = None
         self._started = False
 
     # ------------------------------------------------------------------ public API
-    def start(self, U: np.ndarray, losses: Sequence[float]) -> None:
-        """Give the initial data: ``U`` (N, d) in the unit cube, ``losses`` (N,) (inf: failed)."""
+    def start(
+        self, U: np.ndarray, losses: Sequence[float], outputs: np.ndarray | None = None
+    ) -> None:
+        """Give the initial data: ``U`` (N, d) in the unit cube, ``losses`` (N,) (inf: failed),
+        optionally the ``outputs`` (N, n) (NaN rows where failed)."""
         U = np.asarray(U, dtype=float).reshape(-1, self.d)
+        if outputs is not None:
+            outputs = np.asarray(outputs, dtype=float).reshape(len(U), -1)
+        self.Y = None if outputs is None else outputs.copy()
         losses = np.asarray(losses, dtype=float).reshape(-1)
         if len(U) != len(losses):
             raise ValueError(f"start: {len(U)} inputs but {len(losses)} losses")
@@ -117,8 +135,9 @@ class Baseline(abc.ABC):
             self._pending = np.clip(u, 0.0, 1.0)
         return self._pending.copy()
 
-    def tell(self, u: np.ndarray, loss: float) -> None:
-        """Report the loss (inf when the simulation failed) of the point last asked."""
+    def tell(self, u: np.ndarray, loss: float, outputs: Sequence[float] | None = None) -> None:
+        """Report the loss (inf when the simulation failed) of the point last asked, and its
+        outputs if :meth:`start` had them (None or NaN: failed)."""
         u = np.asarray(u, dtype=float).reshape(self.d)
         if self._pending is None or not np.array_equal(u, self._pending):
             raise ValueError(f"{type(self).__name__}.tell() of a point that was not asked")
@@ -127,8 +146,15 @@ class Baseline(abc.ABC):
             raise ValueError("tell: loss must not be NaN (use inf for a failed evaluation)")
         self.U = np.vstack([self.U, u[None]])
         self.losses = np.append(self.losses, loss)
+        if self.Y is not None:
+            y = np.full(self.Y.shape[1], np.nan) if outputs is None else outputs
+            self.Y = np.vstack([self.Y, np.asarray(y, dtype=float).reshape(1, -1)])
         self._pending = None
         self._tell(u, loss)
+
+    def settings(self) -> dict:
+        """The options this instance runs with, JSON-serialisable (``results.json``)."""
+        return {"seed": self.seed}
 
     @property
     def iteration(self) -> int:
@@ -204,7 +230,9 @@ def run_baseline(
     if not init:
         raise ValueError("run_baseline needs the initial data (nominal / initial/*) in records")
     U0 = to_unit(np.asarray([r.inputs for r in init]), bounds)
-    baseline.start(U0, [record_loss(r, objective) for r in init])
+    n = len(problem.output_names)
+    Y0 = np.asarray([record_outputs(r, n) for r in init])
+    baseline.start(U0, [record_loss(r, objective) for r in init], Y0)
     done = {r.key: r for r in records if r.key.startswith(baseline_prefix(baseline.name))}
     store = Store(MEMORY, run_id=run_id or "default") if store is None else store
     run_id = run_id or store.run_id
@@ -226,6 +254,6 @@ def run_baseline(
             (_, outcome), *_ = list(evaluator.run(problem, [task]))
             rec = EvaluationRecord.from_outcome(key, run_id, i, "baseline", seed, task.x, outcome)
             rec = store.add(rec)
-        baseline.tell(u, record_loss(rec, objective))
+        baseline.tell(u, record_loss(rec, objective), record_outputs(rec, n))
         out.append(rec)
     return out

@@ -49,6 +49,9 @@ class SobolSearch(Baseline):
         if self.skip:
             self._engine.fast_forward(self.skip)
 
+    def settings(self) -> dict:
+        return {"seed": self.seed, "skip": self.skip}
+
     def _propose(self) -> np.ndarray:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", UserWarning)  # "balance properties" for n != 2**m

@@ -30,10 +30,20 @@ from sbo.problems.protocol import Outcome
 from sbo.search import sobol
 from sbo.store import EvaluationRecord, Store, fingerprint_of
 
-FAST = {"botorch": {"num_restarts": 2, "raw_samples": 64}, "sobol": {}, "cmaes": {}}
+GP = {"num_restarts": 2, "raw_samples": 64, "maxiter": 30}
+FAST = {
+    "botorch": GP,
+    "botorch-constrained": GP,
+    "botorch-composite": {**GP, "mc_samples": 16},
+    "sobol": {},
+    "cmaes": {},
+    "cmaes-resample": {},
+}
 
 
 def make(name: str, d: int, seed: int = 0, **kw):
+    if name == "botorch-composite" and "objective" not in kw:
+        kw["objective"] = (Quadratic() if d == 2 else FailingRegion()).default_objective()
     return make_baseline(name, d, seed, **{**FAST[name], **kw})
 
 
@@ -76,19 +86,20 @@ class TestContract:
         p = Quadratic()
         recs, obj = initial_data(p, 6, seed=1)
         best0 = min(record_loss(r, obj) for r in recs)
-        out = drive(make(name, 2, seed=0), p, recs, 6 if name == "botorch" else 16)
+        out = drive(make(name, 2, seed=0), p, recs, 6 if name.startswith("botorch") else 16)
         assert min(record_loss(r, obj) for r in out) < best0
 
     def test_ask_is_idempotent_and_tell_checks_the_point(self, name):
         b = make(name, 2)
         with pytest.raises(RuntimeError):
             b.ask()
-        b.start(np.array([[0.2, 0.3], [0.7, 0.9], [0.5, 0.1]]), [1.0, 2.0, 0.5])
+        U, Y = np.array([[0.2, 0.3], [0.7, 0.9], [0.5, 0.1]]), np.array([[1.0], [2.0], [0.5]])
+        b.start(U, Y[:, 0], Y)  # (outputs: the quadratic's single output, loss = |y|)
         u = b.ask()
         assert np.array_equal(u, b.ask())
         with pytest.raises(ValueError):
             b.tell(1 - u + 1e-3, 0.1)
-        b.tell(u, 0.1)
+        b.tell(u, 0.1, [0.1])
         assert b.iteration == 1
 
     def test_failures_do_not_stop_it(self, name):

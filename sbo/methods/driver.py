@@ -1,0 +1,102 @@
+"""A unit-cube ask/tell baseline driven through the loop's machinery: :class:`BaselineMethod`.
+
+:class:`BaselineMethod` is a :class:`sbo.Loop` whose proposals come from a
+:class:`~sbo.baselines.Baseline` instead of the MLP surrogate. Everything else is the loop's:
+the nominal and the Sobol initial design (same keys, same points for the same seed and size, so
+every method starts from the same data), the store (each evaluation stored as it finishes), the
+evaluator, the stopping criteria (:mod:`sbo.stopping`), the history and the
+:class:`~sbo.result.Result`.
+
+Keys: the method's queries are ``baseline/<method>/%06d`` (:func:`sbo.keys.baseline_key`, source
+``baseline``), so several methods can share one run's initial data in one store without mixing.
+
+Resume: a baseline is a deterministic function of its seed and the data told to it, so the
+driver re-derives its state by replaying: before proposing query ``i`` it starts the baseline on
+the initial data (ordered by key) and, for every stored query ``j < i``, asks the baseline, checks
+that its proposal is the stored input (else the store was written with another seed or
+configuration: :class:`RuntimeError`) and tells it the stored outcome. A run killed at any point
+and resumed therefore proposes exactly what an uninterrupted run does.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from typing import Any
+
+import numpy as np
+
+from sbo.baselines.common import (
+    Baseline,
+    initial_records,
+    record_outputs,
+    to_physical,
+    to_unit,
+)
+from sbo.keys import baseline_prefix
+from sbo.loop import Loop
+from sbo.result import Result
+
+__all__ = ["BaselineMethod"]
+
+
+class BaselineMethod(Loop):
+    """The loop with a baseline's proposals (see module docstring).
+
+    Parameters
+    ----------
+    problem, objective, config, store, evaluator, progress
+        As for :class:`sbo.Loop` (``config`` gives the initial design, seed, budget and stops;
+        its surrogate settings are not used).
+    baseline : Baseline
+        A fresh (not started) baseline; its ``name`` names the method and its store keys.
+    """
+
+    def __init__(self, problem, objective=None, config=None, *, baseline: Baseline, **kwargs):
+        self.baseline = baseline
+        self.method = baseline.name
+        self.query_prefix = baseline_prefix(baseline.name)
+        super().__init__(problem, objective, config, **kwargs)
+        if baseline.d != len(self.bounds):
+            raise ValueError(f"{baseline!r} has d={baseline.d}, the problem {len(self.bounds)}")
+
+    def method_info(self) -> dict[str, Any]:
+        return {"name": self.method, "settings": self.baseline.settings()}
+
+    def _sync(self, i: int) -> None:
+        """Bring the baseline to the state after queries 0..i-1 (start + replay)."""
+        b, n = self.baseline, len(self.problem.output_names)
+        if not b._started:
+            init = initial_records(self.records)
+            U0 = to_unit(np.asarray([r.inputs for r in init], dtype=float), self.bounds)
+            Y0 = np.asarray([record_outputs(r, n) for r in init])
+            b.start(U0, [self.loss(r) for r in init], Y0)
+        width = self.bounds[:, 1] - self.bounds[:, 0]
+        for j in range(b.iteration, i):
+            rec = self._records[self.query_key(j)]
+            u = b.ask()
+            if not np.allclose(self._to_x(u), rec.inputs, rtol=1e-9, atol=1e-9 * width):
+                raise RuntimeError(
+                    f"stored {rec.key} has other inputs than {self.method} proposes now: the "
+                    "store was written with another seed or configuration"
+                )
+            b.tell(u, self.loss(rec), record_outputs(rec, n))
+
+    def _to_x(self, u: np.ndarray) -> np.ndarray:
+        return np.clip(to_physical(u, self.bounds), self.bounds[:, 0], self.bounds[:, 1])
+
+    def propose(self, i: int) -> tuple[np.ndarray | None, dict[str, Any]]:
+        """The baseline's proposal for query ``i`` (physical units) and its wall time."""
+        t0 = time.perf_counter()
+        self._sync(i)
+        x = self._to_x(self.baseline.ask())
+        return x, {"predicted_loss": None, "search_s": time.perf_counter() - t0}
+
+    def result(self) -> Result:
+        res = super().result()
+        extra = {
+            "failure_handling": self.method_info()["settings"].get("infeasible")
+            or self.method_info()["settings"].get("failure_policy"),
+            "initial_best_loss": res.extra.get("initial_best_loss"),
+        }
+        return dataclasses.replace(res, hyper={}, extra=extra)
