@@ -1,0 +1,211 @@
+"""docs/robust.md from the numbers of scripts/robust_study.py (docs/robust.json)."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+from typing import Any
+
+DESIGNS = ("nominal", "still-air optimum", "robust optimum")
+
+
+def _f(v: Any, digits: int = 3) -> str:
+    if v is None:
+        return "–"
+    if isinstance(v, float):
+        return f"{v:.{digits}g}" if abs(v) < 1e4 else f"{v:.0f}"
+    return str(v)
+
+
+def _loss_table(doc: dict) -> list[str]:
+    rows = [
+        "| i-loads | flights | failed | loss mean | loss σ | loss p50 | loss p95 | loss p97.5 | "
+        "**loss p99** | CVaR 90 % | P(leave tolerances) | landed p99 |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for name in DESIGNS:
+        s = doc["heldout"][name]["loss"]
+        rows.append(
+            f"| {name} | {s['n']} | {s['failed']} | {_f(s['mean'])} | {_f(s['std'])} | "
+            f"{_f(s['p50'])} | {_f(s['p95'])} | {_f(s['p975'])} | **{_f(s['p99'])}** | {_f(s['cvar90'])} | "
+            f"{_f(s['p_leave_tolerances'])} | {_f(s['landed_p99'])} |"
+        )
+    return rows
+
+
+def _output_table(doc: dict) -> list[str]:
+    names = list(doc["heldout"]["nominal"]["outputs"])
+    rows = ["| output | " + " | ".join(f"{d} mean / σ / p99" for d in DESIGNS) + " |"]
+    rows.append("|---" * (len(DESIGNS) + 1) + "|")
+    for out in names:
+        cells = []
+        for d in DESIGNS:
+            s = doc["heldout"][d]["outputs"][out]
+            cells.append(f"{_f(s['mean'])} / {_f(s['std'])} / {_f(s['p99'])}")
+        rows.append(f"| `{out}` | " + " | ".join(cells) + " |")
+    return rows
+
+
+def _exceedance_table(doc: dict) -> list[str]:
+    names = list(doc["heldout"]["nominal"]["exceedance"])
+    rows = ["| exceedance | " + " | ".join(DESIGNS) + " |", "|---" * (len(DESIGNS) + 1) + "|"]
+    for e in names:
+        vals = [_f(doc["heldout"][d]["exceedance"][e]) for d in DESIGNS]
+        rows.append(f"| {e} | " + " | ".join(vals) + " |")
+    rows.append("| statuses | " + " | ".join(
+        ", ".join(f"{k} {v}" for k, v in sorted(doc["heldout"][d]["statuses"].items()))
+        for d in DESIGNS) + " |")  # fmt: skip
+    return rows
+
+
+def _verdict(doc: dict) -> str:
+    still = doc["heldout"]["still-air optimum"]["loss"]
+    rob = doc["heldout"]["robust optimum"]["loss"]
+    d = still["p99"] - rob["p99"]
+    rel = d / still["p99"] if still["p99"] else 0.0
+    if d > 0:
+        return (
+            f"**The robust optimum beats the still-air optimum on the held-out 99 % quantile of "
+            f"the loss by {d:.3g} ({100 * rel:.1f} %): {rob['p99']:.3g} against "
+            f"{still['p99']:.3g}.** Its held-out CVaR 90 % is {rob['cvar90']:.3g} against "
+            f"{still['cvar90']:.3g}, and {rob['failed']} of {rob['n']} flights failed against "
+            f"{still['failed']}."
+        )
+    text = (
+        f"**The robust optimum does not beat the still-air optimum on the held-out 99 % "
+        f"quantile of the loss** ({rob['p99']:.3g} against {still['p99']:.3g})."
+    )
+    if min(rob["failed"], still["failed"]) > 0.01 * rob["n"]:
+        text += (
+            f" Both fail on more than 1 % of the held-out days ({rob['failed']} and "
+            f"{still['failed']} of {rob['n']} flights), so both 99 % quantiles are the failure "
+            f"loss ({rob['failure_loss']:.3g}, one value for the three sets: above every landed "
+            "flight of any of them); the 99 % quantile cannot separate them until the twin fails "
+            "on fewer than 1 % of the days (issue 9 §3). Below it the robust optimum is better: "
+            f"failures {rob['failed']} against {still['failed']}, CVaR 90 % "
+            f"{rob['cvar90']:.3g} against {still['cvar90']:.3g}, 97.5 % quantile "
+            f"{rob['p975']:.3g} against {still['p975']:.3g}, 95 % quantile {rob['p95']:.3g} "
+            f"against {still['p95']:.3g}, mean {rob['mean']:.3g} against {still['mean']:.3g}."
+        )
+    return text
+
+
+def _compare(doc: dict) -> list[str]:
+    rows = doc["surrogate_comparison"]
+    if not rows:
+        return ["(not run)"]
+    out = [
+        "| surrogate target | loop seed | best robust loss (optimisation draws) | initial-design "
+        "best | held-out CVaR 90 % | held-out loss p99 | wall, s |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        h = r.get("heldout") or {}
+        out.append(
+            f"| `{r['target']}` | {r['seed']} | {_f(r['best_robust_loss'])} | "
+            f"{_f(r['initial_best_loss'])} | {_f(h.get('cvar90'))} | {_f(h.get('p99'))} | "
+            f"{r['wall_s']:.0f} |"
+        )
+    for target in ("loss", "stats"):
+        sel = [r for r in rows if r["target"] == target]
+        best = sum(r["best_robust_loss"] for r in sel) / len(sel)
+        held = [r["heldout"]["cvar90"] for r in sel if r.get("heldout")]
+        p99 = [r["heldout"]["p99"] for r in sel if r.get("heldout")]
+        hs = f"{sum(held) / len(held):.3g} | {sum(p99) / len(p99):.3g}" if held else "– | –"
+        out.append(f"| **`{target}` mean** | | {best:.3g} | | {hs} | |")
+    return out
+
+
+def render(doc: dict) -> str:
+    b = doc["budget"]
+    opt = doc["optimisation"]
+    cfg = doc["robust_config"]
+    lines = [
+        "# Robust i-load design",
+        "",
+        "Regenerate with `.venv/bin/python scripts/robust_study.py --workers "
+        f"{b['workers']}` (numbers in [robust.json](robust.json); commit `{doc['commit'][:12]}`, "
+        f"simulation version `{doc.get('simulation_version', '?')}`).",
+        "",
+        "## What `--robust N` does",
+        "",
+        "`python -m sbo.optimize --robust N` (or a `[robust]` table) flies every query's i-loads "
+        "through N dispersion draws: draws `0 .. N-1` of `robust.seed` (common random numbers, "
+        "the same N days for every query) of the default dispersion set at `robust.turbulence` "
+        "(or `robust.dispersions`, a file or table; docs/dispersions.md). The loop sees one task "
+        "per query, as always; an `sbo.expansion.ExpandingEvaluator` between the loop and the "
+        "evaluator (processes or Dask) expands it into N flight tasks `<query>/draw/<j>`, runs "
+        "them all in parallel, stores each flight as it lands in the run `<run_id>/flights` of "
+        "the same store file, and once a query's N flights are stored gives the loop their "
+        "aggregate, which the loop stores as the query's record. `--resume` reads stored flights "
+        "back instead of flying them (kill -9 repeats none and loses none; "
+        "tests/sbo/test_robust_landing.py).",
+        "",
+        "The query's loss is a statistic of the per-flight landing loss "
+        "(`sbo.landing.landing_objective()`): `mean`, `mean_std` (mean + k·σ), `cvar` (default, "
+        "β = 0.9: the mean of the worst 10 %) or `exceedance` (the share of flights leaving the "
+        "goal tolerances). **A failed flight counts as the worst case**: its loss is "
+        "max(`failure_loss` = 10, the query's worst landed loss + 1); 10 is about the loss of a "
+        "landing at the structural sink-rate limit, so a failure is never better than any landed "
+        "flight, and the rule depends only on the query's own stored flights (deterministic, the "
+        "same on resume). A query whose every flight fails is a failed query (the loop's failure "
+        "policy handles it). With N = 1 and `twin.Dispersions.none()` the robust loss equals the "
+        "still-air objective bit for bit.",
+        "",
+        "## Budget",
+        "",
+        f"* optimisation draws: N = {b['robust']}, seed {b['draw_seed']}, turbulence "
+        f"`{b['turbulence']}` (full MIL-spec), default dispersion set; statistic "
+        f"`{cfg['statistic']}` β = {cfg['beta']}, surrogate target `{cfg['surrogate']}`;",
+        f"* both optimisations: `--initial {b['initial']} --iterations {b['iterations']} "
+        f"--workers {b['workers']} --seed 0` (default tuning and search);",
+        f"* held-out: {b['heldout']} draws of seed {b['heldout_seed']} (never used in the "
+        "optimisation) per i-load set, `python -m twin.montecarlo --seed "
+        f"{b['heldout_seed']} --n {b['heldout']} --turbulence {b['turbulence']}`.",
+        "",
+        "| run | evaluations | flights | wall, s | best loss | stop |",
+        "|---|---|---|---|---|---|",
+        f"| still air | {opt['still']['n_evaluations']} | {opt['still']['n_evaluations']} | "
+        f"{opt['still']['wall_s']:.0f} | {_f(opt['still']['best']['loss'])} (one still-air "
+        f"flight) | {opt['still']['stop_reason']} |",
+        f"| robust | {opt['robust']['n_evaluations']} | "
+        f"{opt['robust']['n_evaluations'] * b['robust']} | {opt['robust']['wall_s']:.0f} | "
+        f"{_f(opt['robust']['best']['loss'])} (CVaR over the N draws) | "
+        f"{opt['robust']['stop_reason']} |",
+        "",
+        "## Held-out comparison",
+        "",
+        _verdict(doc),
+        "",
+        "Per-flight landing loss (failures at the worst-case loss, column `failed`):",
+        "",
+        *_loss_table(doc),
+        "",
+        "Touchdown outputs over the landed flights (`twin.montecarlo` summary):",
+        "",
+        *_output_table(doc),
+        "",
+        "Exceedance probabilities (`twin.montecarlo` summary):",
+        "",
+        *_exceedance_table(doc),
+        "",
+        "## Surrogate target (`robust.surrogate`)",
+        "",
+        "`loss` (default): the network learns the scalar robust loss. `stats`: it learns the "
+        "robust loss and, as auxiliary outputs of the same network, the mean and σ of every "
+        "landing output over the landed flights (weight 0 in the objective: the search and the "
+        "ranking use the robust loss). Same draws, budget "
+        f"`--robust {b['compare_n']} --initial {b['compare_initial']} --iterations "
+        f"{b['compare_iterations']}`, loop seeds {b['compare_seeds']}, held-out "
+        f"{b['compare_heldout']} draws of seed {b['heldout_seed']}:",
+        "",
+        *_compare(doc),
+        "",
+    ]
+    return "\n".join(lines)
+
+
+if __name__ == "__main__":
+    path = Path(sys.argv[1] if len(sys.argv) > 1 else "docs/robust.json")
+    print(render(json.loads(path.read_text())))
