@@ -117,6 +117,20 @@ def _compare(doc: dict) -> list[str]:
     return out
 
 
+def _version_warning(doc: dict) -> list[str]:
+    versions = doc.get("simulation_versions") or {}
+    if len(set(versions.values())) <= 1:
+        return []
+    steps = ", ".join(f"`{k}` {v}" for k, v in sorted(versions.items()))
+    return [
+        "> **Caveat: the twin changed while this study ran** (work in progress on the guidance), "
+        "so its steps were flown with different simulation versions: " + steps + ". The "
+        "numbers show the machinery and the trend, not a like-for-like comparison; delete "
+        "`runs/robust_study` and rerun the script on a fixed twin to regenerate them.",
+        "",
+    ]
+
+
 def render(doc: dict) -> str:
     b = doc["budget"]
     opt = doc["optimisation"]
@@ -128,6 +142,7 @@ def render(doc: dict) -> str:
         f"{b['workers']}` (numbers in [robust.json](robust.json); commit `{doc['commit'][:12]}`, "
         f"simulation version `{doc.get('simulation_version', '?')}`).",
         "",
+        *_version_warning(doc),
         "## What `--robust N` does",
         "",
         "`python -m sbo.optimize --robust N` (or a `[robust]` table) flies every query's i-loads "
@@ -201,6 +216,12 @@ def render(doc: dict) -> str:
         f"{b['compare_heldout']} draws of seed {b['heldout_seed']}:",
         "",
         *_compare(doc),
+        "",
+        "Choice: `loss` is the default. On this budget the auxiliary statistics did not help "
+        "(means above: the best robust loss and the held-out CVaR are equal or better with "
+        "`loss`), and the scalar target needs no assumption about how the output statistics "
+        "combine into the tail statistic. The third option of issue 9 (per-flight outputs with "
+        "the draw as an input) is not implemented.",
         "",
     ]
     return "\n".join(lines)

@@ -166,6 +166,18 @@ def compare_targets(args: argparse.Namespace, base: Path) -> list[dict]:
     return rows
 
 
+def _versions(out: Path) -> dict[str, str]:
+    """The simulation version each step's store was written with (from its fingerprint)."""
+    found = {}
+    for path in sorted(out.rglob("store.sqlite")):
+        con = sqlite3.connect(f"file:{path}?mode=ro", uri=True)
+        for run_id, fp in con.execute("select run_id, fingerprint from runs"):
+            if fp and not run_id.endswith("/flights"):
+                found[str(path.parent.relative_to(out))] = json.loads(fp).get("simulation_version")
+        con.close()
+    return found
+
+
 def _commit() -> str:
     rev = subprocess.run(["git", "rev-parse", "HEAD"], cwd=ROOT, capture_output=True, text=True)
     return rev.stdout.strip()
@@ -234,6 +246,7 @@ def main(argv: list[str] | None = None) -> int:
         "commit": _commit(),
         "simulation_version": version,
         "simulation_version_at_end": simulation_version(),
+        "simulation_versions": _versions(out),
         "budget": {k: getattr(args, k) for k in ("workers", "robust", "initial", "iterations",
                    "draw_seed", "heldout_seed", "heldout", "turbulence", "compare_seeds",
                    "compare_n", "compare_initial", "compare_iterations", "compare_heldout")},
