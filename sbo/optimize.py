@@ -101,15 +101,15 @@ def _fingerprint(problem: Any, objective: Objective, plan: RunPlan) -> dict:
 
 def _check_method(plan: RunPlan, problem: Any, objective: Objective, config: Any) -> None:
     """Unknown ``--method`` or a bad ``[method]`` option: a :class:`ConfigError` before any run."""
-    from sbo.methods import METHODS, make_baseline_for
-
     name = plan.run.method
-    if name not in METHODS:
-        raise ConfigError(f"unknown --method {name!r}; known: {', '.join(METHODS)}")
-    if name == "surrogate":
+    if name == "surrogate":  # the default: no torch import before the store's disk checks
         if plan.method_options:
             raise ConfigError("[method] options apply to baseline methods, not 'surrogate'")
         return
+    from sbo.methods import METHODS, make_baseline_for
+
+    if name not in METHODS:
+        raise ConfigError(f"unknown --method {name!r}; known: {', '.join(METHODS)}")
     try:
         make_baseline_for(name, len(problem.input_names), config, objective, plan.method_options)
     except ValueError as exc:
