@@ -8,6 +8,8 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
+from sbo.fingerprint import jsonable
+
 __all__ = ["IterationStats", "Point", "Result"]
 
 
@@ -166,6 +168,8 @@ class Result:
         if not self.stop_reason:
             raise ValueError("Result.stop_reason must be set")
         object.__setattr__(self, "history", tuple(self.history))
+        # JSON form (tuples as lists): a result read back from results.json compares equal
+        object.__setattr__(self, "method", jsonable(self.method))
 
     @property
     def reduction(self) -> float | None:

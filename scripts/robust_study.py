@@ -35,17 +35,10 @@ sys.path.insert(0, str(ROOT))
 from sbo.landing.spec import LANDING_OUTPUTS, LANDING_TOLERANCES, landing_objective  # noqa: E402
 from sbo.problems.protocol import Outcome  # noqa: E402
 from sbo.robust import RobustConfig, flight_losses, statistic_of  # noqa: E402
+from twin.montecarlo.summary import OUTPUTS as MONTECARLO_OUTPUTS  # noqa: E402
 
 ENV = dict(os.environ, OMP_NUM_THREADS="1", MKL_NUM_THREADS="1")
-MC_OUTPUTS = (
-    "sink_rate_fps",
-    "horizontal_velocity_kt",
-    "keas",
-    "downrange_ft",
-    "crossrange_ft",
-    "nz_max_g",
-    "pitch_deg",
-)
+MC_OUTPUTS = MONTECARLO_OUTPUTS
 
 
 def _run(cmd: list[str], log: Path) -> float:

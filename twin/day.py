@@ -9,14 +9,14 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, fields
 
+from twin.checks import check_range
+from twin.dispersion_sources import HARD_LIMITS
+
 __all__ = ["Gust", "SensorErrors"]
 
 
 def _finite(owner: str, name: str, value: float, lo: float, hi: float) -> None:
-    if not isinstance(value, int | float) or isinstance(value, bool) or not math.isfinite(value):
-        raise ValueError(f"{owner}.{name} must be a finite number in [{lo}, {hi}], got {value!r}")
-    if not lo <= value <= hi:
-        raise ValueError(f"{owner}.{name}={value!r} is out of range [{lo}, {hi}]")
+    check_range(f"{owner}.{name}", value, lo, hi)
 
 
 @dataclass(frozen=True)
@@ -82,18 +82,9 @@ class SensorErrors:
     q_noise_dps: float = 0.0
     seed: int = 0
 
-    _LIMITS = {
-        "altitude_bias_ft": (-50.0, 50.0),
-        "altitude_noise_ft": (0.0, 10.0),
-        "airspeed_bias_kt": (-15.0, 15.0),
-        "nz_bias_g": (-0.1, 0.1),
-        "nz_noise_g": (0.0, 0.1),
-        "q_bias_dps": (-1.0, 1.0),
-        "q_noise_dps": (0.0, 1.0),
-    }
-
     def __post_init__(self) -> None:
-        for name, (lo, hi) in self._LIMITS.items():
+        for name in self.field_names():
+            lo, hi = HARD_LIMITS[name]
             _finite("sensors", name, getattr(self, name), lo, hi)
         if (
             not isinstance(self.seed, int)

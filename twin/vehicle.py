@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, replace
 
 import aircraft
+from twin.checks import check_range
 
 __all__ = ["Vehicle", "SCALE_RANGE", "GROUND_EFFECT_RANGE", "CG_SHIFT_RANGE_IN", "WEIGHT_RANGE_LB"]
 
@@ -18,13 +18,6 @@ WEIGHT_RANGE_LB = (180_000.0, 250_000.0)
 GROUND_EFFECT_RANGE = (0.0, 2.0)
 #: Allowed CG shift from the model's CG, in: x (aft +) and z (up +).
 CG_SHIFT_RANGE_IN = {"cg_dx_in": (-30.0, 30.0), "cg_dz_in": (-10.0, 10.0)}
-
-
-def _check_range(name: str, value: float, lo: float, hi: float) -> None:
-    if not isinstance(value, int | float) or isinstance(value, bool) or not math.isfinite(value):
-        raise ValueError(f"{name} must be a finite number in [{lo}, {hi}], got {value!r}")
-    if not lo <= value <= hi:
-        raise ValueError(f"{name}={value!r} is out of range [{lo}, {hi}]")
 
 
 @dataclass(frozen=True)
@@ -67,12 +60,12 @@ class Vehicle:
         if not isinstance(self.model, str) or not self.model:
             raise ValueError(f"model must be a non-empty model name, got {self.model!r}")
         for name in ("drag", "lift", "pitch_moment", "elevon", "speedbrake"):
-            _check_range(name, getattr(self, name), *SCALE_RANGE)
-        _check_range("ground_effect", self.ground_effect, *GROUND_EFFECT_RANGE)
+            check_range(name, getattr(self, name), *SCALE_RANGE)
+        check_range("ground_effect", self.ground_effect, *GROUND_EFFECT_RANGE)
         for name, (lo, hi) in CG_SHIFT_RANGE_IN.items():
-            _check_range(name, getattr(self, name), lo, hi)
+            check_range(name, getattr(self, name), lo, hi)
         if self.weight_lb is not None:
-            _check_range("weight_lb", self.weight_lb, *WEIGHT_RANGE_LB)
+            check_range("weight_lb", self.weight_lb, *WEIGHT_RANGE_LB)
 
     def perturbed(self, **scales: float) -> Vehicle:
         """A copy with some aero scales (``drag``, ``lift``, ``pitch_moment``, ...), the weight or

@@ -33,9 +33,11 @@ OPTIONS = {
     "botorch-constrained": FAST_GP,
     "botorch-composite": FAST_GP + "mc_samples = 16\n",
 }
-#: HEBO takes ~5 s per proposal: its kill test is in the slow suite
+#: HEBO takes ~5 s per proposal; the legacy variants (botorch, botorch-exclude, cmaes) share
+#: their resume path with botorch-constrained and cmaes-resample: their kill tests are slow-suite
+_SLOW = ("hebo", "botorch", "botorch-exclude", "cmaes")
 NAMES = [
-    pytest.param(m, marks=pytest.mark.slow) if m == "hebo" else m
+    pytest.param(m, marks=pytest.mark.slow) if m in _SLOW else m
     for m in METHODS
     if m != "surrogate"  # its kill test: tests/sbo/test_cli.py
 ]
