@@ -11,6 +11,7 @@ from pathlib import Path
 
 import alip
 from alip.plot import plot_reference
+from twin.version import source_state
 
 OUT = Path(__file__).resolve().parent.parent / "docs" / "figures"
 
@@ -29,7 +30,7 @@ def main() -> None:
             counts[exc.condition] += 1
     share = {k: v / n for k, v in sorted(counts.items())}
     (OUT / "alip_feasibility.json").write_text(
-        json.dumps({"n": n, "seed": 0, "share": share}, indent=2)
+        json.dumps({"n": n, "seed": 0, "share": share, "source": source_state()}, indent=2)
     )
     print(json.dumps(share, indent=2))
 

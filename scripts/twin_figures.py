@@ -12,6 +12,7 @@ from pathlib import Path
 import alip
 import twin
 from twin.plot import plot_flight
+from twin.version import source_state
 
 OUT = Path(__file__).resolve().parent.parent / "docs" / "figures"
 
@@ -27,6 +28,7 @@ def main() -> None:
         if isinstance(v, (str, int, float, bool))
     }
     summary["alip_prediction"] = dataclasses.asdict(ref.touchdown)
+    summary["source"] = source_state()  # commit, clean tree, simulation version
     (OUT / "twin_nominal.json").write_text(json.dumps(summary, indent=2))
     print(json.dumps(summary, indent=2))
 
