@@ -32,6 +32,7 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_sbo.py
 	$(BIN)/python benchmarks/bench_store.py
 	$(BIN)/python benchmarks/bench_memory.py
+	$(BIN)/python benchmarks/bench_montecarlo.py
 
 # Sample efficiency: ours vs Sobol, BoTorch, CMA-ES, 10 seeds (about 17 minutes on 2 cores).
 bench-study: $(STAMP)
