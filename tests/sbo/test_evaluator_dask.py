@@ -5,8 +5,6 @@ from __future__ import annotations
 
 import os
 import signal
-import socket
-import subprocess
 import sys
 import time
 from pathlib import Path
@@ -76,76 +74,15 @@ def test_dask_worker_dying_every_time_is_stored_as_error(dask_ev, tmp_path):
 
 
 # ------------------------------------------------------------------------------------------
-# an external scheduler and worker, each its own process (what ``--dask tcp://...`` talks to)
+# an external scheduler and worker, each its own process (what ``--dask tcp://...`` talks to;
+# the ``dask_tcp_cluster`` fixture is in tests/conftest.py)
 # ------------------------------------------------------------------------------------------
-
-ROOT = Path(__file__).resolve().parents[2]
-DASK_CLI = str(Path(sys.executable).with_name("dask"))
-
-
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-def _wait_for_port(port: int, proc: subprocess.Popen, timeout_s: float) -> None:
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        assert proc.poll() is None, f"dask scheduler exited with code {proc.returncode}"
-        with socket.socket() as s:
-            if s.connect_ex(("127.0.0.1", port)) == 0:
-                return
-        time.sleep(0.1)
-    raise TimeoutError(f"dask scheduler not listening on port {port} after {timeout_s} s")
-
-
-def _stop(proc: subprocess.Popen) -> None:
-    if proc.poll() is None:
-        proc.terminate()
-        try:
-            proc.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait(timeout=10)
 
 
 @pytest.fixture
-def tcp_scheduler():
+def tcp_scheduler(dask_tcp_cluster):
     """Address of a ``dask scheduler`` process with one ``dask worker`` process attached."""
-    port = _free_port()
-    address = f"tcp://127.0.0.1:{port}"
-    env = {
-        **os.environ,
-        "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]),
-    }
-    quiet = {"stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL, "cwd": ROOT, "env": env}
-    scheduler = subprocess.Popen(
-        [
-            DASK_CLI,
-            "scheduler",
-            "--host",
-            "127.0.0.1",
-            "--port",
-            str(port),
-            "--dashboard-address",
-            ":0",
-            "--no-show",
-        ],
-        **quiet,
-    )
-    worker = None
-    try:
-        _wait_for_port(port, scheduler, 30)
-        worker = subprocess.Popen(
-            [DASK_CLI, "worker", address, "--nworkers", "1", "--nthreads", "1", "--no-dashboard"],
-            **quiet,
-        )
-        yield address
-    finally:
-        if worker is not None:
-            _stop(worker)
-        _stop(scheduler)
+    return dask_tcp_cluster(1).address
 
 
 @pytest.mark.timeout(60)
