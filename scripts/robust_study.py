@@ -36,6 +36,7 @@ from sbo.landing.spec import LANDING_OUTPUTS, LANDING_TOLERANCES, landing_object
 from sbo.problems.protocol import Outcome  # noqa: E402
 from sbo.robust import RobustConfig, flight_losses, statistic_of  # noqa: E402
 from twin.montecarlo.summary import OUTPUTS as MONTECARLO_OUTPUTS  # noqa: E402
+from twin.version import source_state  # noqa: E402
 
 ENV = dict(os.environ, OMP_NUM_THREADS="1", MKL_NUM_THREADS="1")
 MC_OUTPUTS = MONTECARLO_OUTPUTS
@@ -172,8 +173,7 @@ def _versions(out: Path) -> dict[str, str]:
 
 
 def _commit() -> str:
-    rev = subprocess.run(["git", "rev-parse", "HEAD"], cwd=ROOT, capture_output=True, text=True)
-    return rev.stdout.strip()
+    return str(source_state()["commit"])
 
 
 def parse(argv: list[str] | None = None) -> argparse.Namespace:

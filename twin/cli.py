@@ -136,7 +136,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"python -m twin: error: {exc}", file=sys.stderr)
         return 2
     try:
-        ref = alip.solve(iloads, vehicle=_vehicle_data(alip, vehicle))
+        ref = alip.solve(iloads, vehicle=vehicle.planning_data())
     except alip.InfeasibleILoads as exc:
         out = {
             "status": "infeasible",
@@ -167,10 +167,3 @@ def main(argv: list[str] | None = None) -> int:
     else:
         print(_table(ref, td))
     return 0 if td.status == "ok" else 1
-
-
-def _vehicle_data(alip: Any, vehicle: Vehicle) -> Any:
-    """ALIP's vehicle data for the flown weight (aero scales are unknown to the planner)."""
-    if vehicle.weight_lb is None:
-        return None
-    return alip.load_vehicle(vehicle.model).with_weight(vehicle.weight_lb)

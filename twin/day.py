@@ -15,10 +15,6 @@ from twin.dispersion_sources import HARD_LIMITS
 __all__ = ["Gust", "SensorErrors"]
 
 
-def _finite(owner: str, name: str, value: float, lo: float, hi: float) -> None:
-    check_range(f"{owner}.{name}", value, lo, hi)
-
-
 @dataclass(frozen=True)
 class Gust:
     """One discrete 1 - cos gust (MIL-F-8785C shape; JSBSim ``atmosphere/cosine-gust``).
@@ -41,10 +37,10 @@ class Gust:
     ramp_s: float = 2.0
 
     def __post_init__(self) -> None:
-        _finite("gust", "vertical_fps", self.vertical_fps, -30.0, 30.0)
-        _finite("gust", "horizontal_fps", self.horizontal_fps, -30.0, 30.0)
-        _finite("gust", "start_s", self.start_s, 0.0, 1e4)
-        _finite("gust", "ramp_s", self.ramp_s, 0.2, 10.0)
+        check_range("gust.vertical_fps", self.vertical_fps, -30.0, 30.0)
+        check_range("gust.horizontal_fps", self.horizontal_fps, -30.0, 30.0)
+        check_range("gust.start_s", self.start_s, 0.0, 1e4)
+        check_range("gust.ramp_s", self.ramp_s, 0.2, 10.0)
 
     @property
     def magnitude_fps(self) -> float:
@@ -85,7 +81,7 @@ class SensorErrors:
     def __post_init__(self) -> None:
         for name in self.field_names():
             lo, hi = HARD_LIMITS[name]
-            _finite("sensors", name, getattr(self, name), lo, hi)
+            check_range(f"sensors.{name}", getattr(self, name), lo, hi)
         if (
             not isinstance(self.seed, int)
             or isinstance(self.seed, bool)

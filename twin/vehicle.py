@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from typing import Any
 
 import aircraft
 from twin.checks import check_range
@@ -91,6 +92,19 @@ class Vehicle:
         if unknown:
             raise ValueError(f"unknown perturbation {sorted(unknown)}; allowed {sorted(allowed)}")
         return replace(self, **scales)
+
+    def planning_data(self) -> Any:
+        """ALIP's vehicle data for this vehicle: nominal aerodynamics at its landing weight.
+
+        The planner knows the weight but not the aero scales, CG shift or control
+        effectiveness. None (ALIP's default, the shipped model at its own weight) when
+        ``weight_lb`` is None.
+        """
+        if self.weight_lb is None:
+            return None
+        import alip
+
+        return alip.load_vehicle(self.model).with_weight(self.weight_lb)
 
     def scales(self) -> dict[str, float]:
         """``{"drag": .., "lift": .., "pitch_moment": ..}``."""

@@ -45,11 +45,7 @@ def planning_vehicle(vehicle: Any) -> Any:
     Returns None (ALIP's default, the shipped model at its own weight) when ``vehicle`` is None
     or has no weight of its own.
     """
-    if vehicle is None or getattr(vehicle, "weight_lb", None) is None:
-        return None
-    import alip
-
-    return alip.load_vehicle(vehicle.model).with_weight(vehicle.weight_lb)
+    return None if vehicle is None else vehicle.planning_data()
 
 
 class LandingProblem:

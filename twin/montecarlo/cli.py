@@ -74,7 +74,11 @@ def _config(args: argparse.Namespace) -> Any:
     from twin.vehicle import Vehicle
 
     iloads = load_iloads_arg(args.iloads)
-    vehicle = Vehicle(**parse_aero(args.aero))
+    try:
+        vehicle = Vehicle(**parse_aero(args.aero))
+    except ValueError as exc:  # name the flag: a scale outside the twin's range
+        msg = str(exc)
+        raise ValueError(msg if msg.startswith("--aero") else f"--aero: {msg}") from None
     dispersions = (
         Dispersions.from_file(args.dispersions) if args.dispersions else Dispersions.default()
     )

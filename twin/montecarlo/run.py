@@ -27,7 +27,14 @@ from twin.runway import Runway
 from twin.vehicle import Vehicle
 from twin.version import simulation_version
 
-__all__ = ["MonteCarloConfig", "RUN_ID", "flight_key", "load_flights", "run_montecarlo"]
+__all__ = [
+    "MonteCarloConfig",
+    "RUN_ID",
+    "flight_key",
+    "flight_of",
+    "load_flights",
+    "run_montecarlo",
+]
 
 #: Run id of a Monte Carlo run inside its store.
 RUN_ID = "montecarlo"
@@ -95,16 +102,17 @@ def _problem(config: MonteCarloConfig, reference: Any) -> DispersedLanding:
     )
 
 
+def flight_of(rec: EvaluationRecord) -> Flight:
+    """The :class:`Flight` of a stored record (input vector: index, then the draw)."""
+    draw = dict(zip(DRAW_NAMES, rec.inputs[1:], strict=True))
+    outputs = dict(zip(OUTPUTS, rec.outputs, strict=True)) if rec.outputs else None
+    return Flight(int(rec.inputs[0]), rec.status, rec.reason, outputs, draw)
+
+
 def load_flights(store: Store) -> list[Flight]:
-    """Every stored flight, in index order."""
-    flights = []
-    for rec in sorted(store.records(), key=lambda r: r.key):
-        if not rec.key.startswith(MONTECARLO_PREFIX):
-            continue
-        draw = dict(zip(DRAW_NAMES, rec.inputs[1:], strict=True))
-        outputs = dict(zip(OUTPUTS, rec.outputs, strict=True)) if rec.outputs else None
-        flights.append(Flight(int(rec.inputs[0]), rec.status, rec.reason, outputs, draw))
-    return flights
+    """Every stored flight, in index order (keys are zero-padded)."""
+    recs = sorted(store.records(), key=lambda r: r.key)
+    return [flight_of(r) for r in recs if r.key.startswith(MONTECARLO_PREFIX)]
 
 
 def run_montecarlo(
@@ -121,7 +129,7 @@ def run_montecarlo(
     reference : alip.Reference
         ALIP's solution for ``config.iloads``.
     store : Store
-        Opened with ``config.fingerprint(...)`` (see :func:`open_store` in the CLI).
+        Opened with ``config.fingerprint(...)`` (the CLI's ``_open_store``).
     on_flight : callable, optional
         Called after each flight is stored (progress).
     """
@@ -131,23 +139,12 @@ def run_montecarlo(
         Task(flight_key(i), problem.vector(i)) for i in range(config.n) if flight_key(i) not in done
     ]
     for task, outcome in evaluator.run(problem, tasks):
-        rec = EvaluationRecord(
-            key=task.key,
-            run_id=store.run_id,
-            iteration=-1,
-            source=SOURCE,
-            seed=config.seed,
-            inputs=task.x,
-            outputs=outcome.y,
-            status=outcome.status,
-            reason=outcome.reason,
-            wall_s=outcome.wall_s,
+        rec = EvaluationRecord.from_outcome(
+            task.key, store.run_id, -1, SOURCE, config.seed, task.x, outcome
         )
         store.add(rec)
         if on_flight is not None:
-            draw = dict(zip(DRAW_NAMES, task.x[1:], strict=True))
-            out = dict(zip(OUTPUTS, outcome.y, strict=True)) if outcome.y else None
-            on_flight(Flight(int(task.x[0]), outcome.status, outcome.reason, out, draw))
+            on_flight(flight_of(rec))
     return [f for f in load_flights(store) if f.index < config.n]
 
 

@@ -28,16 +28,6 @@ from twin.montecarlo.summary import OUTPUTS
 ROOT = Path(__file__).resolve().parents[3]
 
 
-def _records(path: Path) -> list[tuple]:
-    con = sqlite3.connect(f"file:{path}?mode=ro", uri=True)
-    try:
-        return con.execute(
-            "select key, status, reason, inputs, outputs from evaluations order by key"
-        ).fetchall()
-    finally:
-        con.close()
-
-
 def test_no_dispersion_monte_carlo_equals_twin_fly():
     ref = alip.solve(alip.ILoads.nominal())
     config = MonteCarloConfig(iloads=alip.ILoads.nominal(), dispersions=Dispersions.none(), n=2)
@@ -76,7 +66,7 @@ def test_small_run_writes_summary_report_and_figures(tmp_path, capsys):
     assert "6 flights" in capsys.readouterr().out
 
 
-def test_resume_flies_only_the_missing_flights(tmp_path):
+def test_resume_flies_only_the_missing_flights(tmp_path, store_rows):
     a, b = tmp_path / "a", tmp_path / "b"
     assert main(["--n", "3", "--out", str(a), "--quiet", "--dispersions", _no_turb(tmp_path)]) == 0
     assert (
@@ -95,7 +85,7 @@ def test_resume_flies_only_the_missing_flights(tmp_path):
         == 0
     )
     assert main(["--n", "5", "--out", str(b), "--quiet", "--dispersions", _no_turb(tmp_path)]) == 0
-    assert _records(a / "store.sqlite") == _records(b / "store.sqlite")
+    assert store_rows(a / "store.sqlite") == store_rows(b / "store.sqlite")
     assert main(["--n", "5", "--out", str(a), "--quiet"]) == 2  # exists, no --resume
     assert main(["--n", "5", "--out", str(a), "--quiet", "--resume", "--seed", "9"]) == 2
 
@@ -106,7 +96,7 @@ def _no_turb(tmp_path: Path) -> str:
     return str(p)
 
 
-def test_kill_9_then_resume_equals_uninterrupted(tmp_path):
+def test_kill_9_then_resume_equals_uninterrupted(tmp_path, store_rows):
     env = dict(os.environ, OMP_NUM_THREADS="1")
     cmd = [sys.executable, "-m", "twin.montecarlo", "--n", "24", "--quiet", "--workers", "2"]
     ref = tmp_path / "ref"
@@ -122,7 +112,7 @@ def test_kill_9_then_resume_equals_uninterrupted(tmp_path):
     deadline, n = time.time() + 120, 0
     while time.time() < deadline and proc.poll() is None:
         try:
-            n = len(_records(cut / "store.sqlite"))
+            n = len(store_rows(cut / "store.sqlite"))
         except sqlite3.Error:
             n = 0
         if n >= 4:
@@ -131,12 +121,12 @@ def test_kill_9_then_resume_equals_uninterrupted(tmp_path):
     proc.send_signal(signal.SIGKILL)
     proc.wait()
     assert proc.returncode == -signal.SIGKILL, "finished before it was killed"
-    assert 4 <= len(_records(cut / "store.sqlite")) < 24
+    assert 4 <= len(store_rows(cut / "store.sqlite")) < 24
     assert not (cut / "summary.json").exists()
     subprocess.run(
         [*cmd, "--out", str(cut), "--resume"], check=True, env=env, cwd=ROOT, capture_output=True
     )
-    assert _records(cut / "store.sqlite") == _records(ref / "store.sqlite")
+    assert store_rows(cut / "store.sqlite") == store_rows(ref / "store.sqlite")
     strip = lambda d: {k: v for k, v in d.items() if k not in ("wall_s", "source")}  # noqa: E731
     assert strip(json.loads((cut / "summary.json").read_text())) == strip(
         json.loads((ref / "summary.json").read_text())
