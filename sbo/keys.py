@@ -9,10 +9,15 @@ key                             source         what
 ``"initial/000017"``            ``initial``    point 17 of the Sobol initial design
 ``"iter/000005"``               ``surrogate``  the query of surrogate iteration 5
 ``"baseline/<method>/000003"``  ``baseline``   query 3 of baseline ``<method>``
+``"ensemble/q4/000009"``        ``surrogate``  query 9 of the ensemble method with batch q = 4
+                                               (iteration 9 // 4 = 2; :func:`ensemble_key`)
 ``"mc/000042"``                 ``montecarlo`` flight 42 of a Monte Carlo run (twin.montecarlo)
 ``"iter/000005/draw/000003"``   its query's    dispersed flight 3 of robust query ``iter/000005``
                                                (kept in the run's flight run, :mod:`sbo.expansion`)
 ==============================  =============  ================================================
+
+The ensemble method (:mod:`sbo.methods.ensemble`) puts the batch size into its prefix, so runs
+with different batch sizes can share one store's initial data without mixing their queries.
 
 The loop owns the first three kinds (:func:`is_loop_key`); the nominal and the initial design are
 its *initial data* (:func:`is_initial_data`), shared by every baseline. Indices are zero-padded to
@@ -28,6 +33,7 @@ from typing import Literal
 
 __all__ = [
     "BASELINE_PREFIX",
+    "ENSEMBLE_PREFIX",
     "INITIAL_PREFIX",
     "ITERATION_PREFIX",
     "LATEST_HYPER",
@@ -35,6 +41,8 @@ __all__ = [
     "SOURCES",
     "baseline_key",
     "baseline_prefix",
+    "ensemble_key",
+    "ensemble_prefix",
     "hyper_meta_key",
     "initial_key",
     "is_initial_data",
@@ -61,16 +69,19 @@ INITIAL_PREFIX = "initial/"
 ITERATION_PREFIX = "iter/"
 #: Key prefix of every baseline's queries.
 BASELINE_PREFIX = "baseline/"
+#: Key prefix of the ensemble method's queries (then ``q<batch>/``).
+ENSEMBLE_PREFIX = "ensemble/"
 #: Key prefix of the flights of a Monte Carlo run (a run of its own, not the loop's).
 MONTECARLO_PREFIX = "mc/"
 
-Kind = Literal["nominal", "initial", "iteration", "baseline"]
+Kind = Literal["nominal", "initial", "iteration", "baseline", "ensemble"]
 
 _SOURCE_OF_KIND: dict[str, str] = {
     "nominal": "baseline",
     "initial": "initial",
     "iteration": "surrogate",
     "baseline": "baseline",
+    "ensemble": "surrogate",
 }
 
 
@@ -108,8 +119,21 @@ def baseline_key(method: str, i: int) -> str:
     return f"{baseline_prefix(method)}{i:06d}"
 
 
+def ensemble_prefix(batch: int) -> str:
+    """Key prefix of the queries of the ensemble method with batch size ``batch`` (>= 1)."""
+    if int(batch) < 1:
+        raise ValueError(f"batch must be >= 1, got {batch}")
+    return f"{ENSEMBLE_PREFIX}q{int(batch)}/"
+
+
+def ensemble_key(batch: int, i: int) -> str:
+    """Key of query ``i`` of the ensemble method with batch size ``batch`` (iteration i // batch)."""
+    return f"{ensemble_prefix(batch)}{i:06d}"
+
+
 def kind_of(key: str) -> Kind | None:
-    """What ``key`` names: ``"nominal"``, ``"initial"``, ``"iteration"``, ``"baseline"`` or None."""
+    """What ``key`` names: ``"nominal"``, ``"initial"``, ``"iteration"``, ``"baseline"``,
+    ``"ensemble"`` or None."""
     if key == NOMINAL:
         return "nominal"
     if key.startswith(INITIAL_PREFIX):
@@ -118,6 +142,8 @@ def kind_of(key: str) -> Kind | None:
         return "iteration"
     if key.startswith(BASELINE_PREFIX):
         return "baseline"
+    if key.startswith(ENSEMBLE_PREFIX):
+        return "ensemble"
     return None
 
 
@@ -128,18 +154,23 @@ def source_of(key: str) -> str | None:
 
 
 def iteration_of(key: str) -> int:
-    """The iteration of a loop key: ``i`` for ``iteration_key(i)``, -1 for the initial data.
+    """The iteration of a loop key: ``i`` for ``iteration_key(i)``, -1 for the initial data,
+    ``i // q`` for ``ensemble_key(q, i)``.
 
     Raises
     ------
     ValueError
-        ``key`` is not a loop key (:func:`is_loop_key`), or its iteration index is not a number.
+        ``key`` is neither a loop key (:func:`is_loop_key`) nor an ensemble key, or its
+        iteration index is not a number.
     """
     kind = kind_of(key)
     if kind == "iteration":
         return int(key.split("/")[1])
     if kind in ("nominal", "initial"):
         return -1
+    if kind == "ensemble":
+        _, batch, index = key.split("/")
+        return int(index) // int(batch[1:])
     raise ValueError(f"{key!r} is not a key of the loop")
 
 

@@ -115,7 +115,7 @@ class Loop:
             r.key: r for r in self.store.records() if self.owns(r.key)
         }
         self._meta: dict[str, Any] = {}
-        self._pending = None
+        self._pending: list = []  # asked, not yet told (one iteration's tasks)
         self._stop_reason: str | None = None
         self._tolerances = goal_tolerances(self.config.stop, problem.output_names)
         cfg = self.config
@@ -133,6 +133,10 @@ class Loop:
     def query_key(self, i: int) -> str:
         """Store key of the method's query ``i`` (the surrogate's: :func:`sbo.keys.iteration_key`)."""
         return f"{self.query_prefix}{i:06d}"
+
+    def iteration_of_key(self, key: str) -> int:
+        """Iteration of one of the method's query keys (here: the query index)."""
+        return int(key[len(self.query_prefix) :])
 
     def owns(self, key: str) -> bool:
         """True for the keys of this run's method: the initial data and its queries."""
@@ -172,6 +176,9 @@ class Loop:
     def iterations_done(self) -> int:
         """Surrogate iterations whose query has been told."""
         return sum(1 for k in self._records if k.startswith(self.query_prefix))
+
+    #: queries per iteration (the progress bar's scale; a batch method's batch size)
+    queries_per_iteration: int = 1
 
     def best_record(self, before_iteration: int | None = None) -> EvaluationRecord | None:
         """Lowest-loss successful record (ties: first key), optionally before an iteration."""
@@ -226,41 +233,38 @@ class Loop:
     def ask(self) -> list:
         """The evaluations to run next (empty once stopped).
 
-        Returns the nominal and every missing initial-design point as one batch, then one
-        :class:`~sbo.evaluators.Task` per iteration. Asking again before telling returns the same
-        tasks.
+        Returns the nominal and every missing initial-design point as one batch, then the
+        :class:`~sbo.evaluators.Task` list of one iteration (:meth:`next_tasks`). Asking again
+        before telling returns the tasks not yet told.
         """
         if self._stop_reason is not None:
             return []
         tasks = self.ask_initial()
         if tasks:
             return tasks
-        if self._pending is not None:
-            return [self._pending]
-        i = self.iterations_done
-        reason = stop_before(
-            i,
-            self.config,
-            self.best_record(),
-            self.objective.targets,
-            self._tolerances,
-            self._best_loss,
-        )
-        if reason is None:
-            x, stats = self.propose(i)
-            if x is None:
-                reason = no_proposal_reason(stats)
-            else:
-                prev = self._records.get(self.query_key(i - 1)) if i > 0 else None
-                if proposal_repeats(prev, x, self.bounds, self.config.stop.repeat_tol):
-                    reason = REPEATS
-                else:
-                    self._put_meta(f"proposal/{self.query_key(i)}", stats)
-                    self._pending = _task(self.query_key(i), x)
-                    return [self._pending]
+        if self._pending:
+            return list(self._pending)
+        self._pending, reason = self.next_tasks()
+        if self._pending:
+            return list(self._pending)
         self._stop_reason = reason
         self._put_meta("stop_reason", reason)
         return []
+
+    def next_tasks(self) -> tuple[list, str | None]:
+        """The next iteration's tasks, or ``([], stop_reason)`` when the run stops before it."""
+        i, best, targets = self.iterations_done, self.best_record(), self.objective.targets
+        reason = stop_before(i, self.config, best, targets, self._tolerances, self._best_loss)
+        if reason is not None:
+            return [], reason
+        x, stats = self.propose(i)
+        if x is None:
+            return [], no_proposal_reason(stats)
+        prev = self._records.get(self.query_key(i - 1)) if i > 0 else None
+        if proposal_repeats(prev, x, self.bounds, self.config.stop.repeat_tol):
+            return [], REPEATS
+        self._put_meta(f"proposal/{self.query_key(i)}", stats)
+        return [_task(self.query_key(i), x)], None
 
     def ask_initial(self) -> list:
         """The nominal and initial-design tasks not yet told (cheap; trains nothing)."""
@@ -279,14 +283,13 @@ class Loop:
             raise ValueError(f"{key!r} was already told")
         if not self.owns(key):
             raise ValueError(f"{key!r} is not a key this loop asked for")
-        i = -1 if is_initial_data(key) else int(key[len(self.query_prefix) :])
+        i = -1 if is_initial_data(key) else self.iteration_of_key(key)
         rec = EvaluationRecord.from_outcome(
             key, self.run_id, i, source_of(key), self.config.seed, task.x, outcome
         )
         rec = self.store.add(rec)
         self._records[key] = rec
-        if self._pending is not None and self._pending.key == key:
-            self._pending = None
+        self._pending = [t for t in self._pending if t.key != key]
         return rec
 
     # ------------------------------------------------------------------ run / result
@@ -308,12 +311,9 @@ class Loop:
             while True:
                 if bar_iter is None and len(self.ask_initial()) == 0:
                     bar_init.close()
-                    bar_iter = tqdm(
-                        total=self.config.max_iterations,
-                        initial=self.iterations_done,
-                        desc="iterations",
-                        disable=quiet,
-                    )
+                    n_q = self.config.max_iterations * self.queries_per_iteration
+                    done = len(self._records) - n0  # queries told (the initial data is complete)
+                    bar_iter = tqdm(total=n_q, initial=done, desc="queries", disable=quiet)
                     bar_iter.set_postfix_str(f"best={self._best_loss():.4g} (training)")
                 tasks = self.ask()
                 if not tasks:
