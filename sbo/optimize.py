@@ -1,8 +1,9 @@
 """``python -m sbo.optimize``: run the surrogate-based optimisation and write its report.
 
-Writes into ``--out``: ``store.sqlite`` (default store), ``results.json``, ``report.md``,
-``best_loss.png`` + ``best_loss.csv``, ``history.csv``, ``evaluations.csv`` (and
-``evaluations.parquet`` when pyarrow is installed).
+Writes into ``--out``: ``store.sqlite`` (default store), ``results.json``, ``report.md`` and
+``report.html`` (refreshed during the run, :mod:`sbo.report_live`), their figures (PNG + CSV:
+``best_loss``, ``inputs``, ``accuracy``, and ``trajectories`` for the landing problem),
+``history.csv``, ``evaluations.csv`` (and ``evaluations.parquet`` when pyarrow is installed).
 Exit codes: 0 done, 2 bad flag/config/store, 1 store/disk failure mid-run (resumable),
 130 interrupted (resume with ``--resume``).
 """
@@ -161,6 +162,23 @@ def _expanding(plan: RunPlan, evaluator: Any, fingerprint: dict, store: Any) -> 
     return ExpandingEvaluator(evaluator, members, plan.loop.seed)
 
 
+def _live_report(plan: RunPlan, problem: Any, loop_cfg: Any) -> Any:
+    """The report written during the run and at its end (:class:`sbo.report_live.LiveReport`)."""
+    from sbo.report_live import LiveReport, trajectory_source
+    from sbo.report_text import ReportContext
+
+    method = "" if plan.run.method == "surrogate" else f" (method {plan.run.method})"
+    note = ""
+    if plan.robust is not None:
+        note = (
+            "The trajectories are still-air flights of the nominal and optimised i-loads; the "
+            "robust objective's dispersed flights are in `flights.csv`."
+        )
+    context = ReportContext.of(problem, loop_cfg, note=note)
+    title = f"SBO run: {plan.run.problem}{method}"
+    return LiveReport(plan.out_dir, title, context, trajectory_source(problem))
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point; returns the exit code."""
     prog = "sbo.optimize"
@@ -204,9 +222,11 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     from sbo import export
     from sbo.methods import make_method
-    from sbo.report import write_report
+    from sbo.report_live import RefreshingEvaluator
     from sbo.store import StoreError
 
+    live = _live_report(plan, problem, loop_cfg)
+    refreshing = RefreshingEvaluator(evaluator)
     try:
         with store:
             loop = make_method(
@@ -216,12 +236,15 @@ def main(argv: Sequence[str] | None = None) -> int:
                 loop_cfg,
                 options=plan.method_options,
                 store=store,
-                evaluator=evaluator,
+                evaluator=refreshing,
                 progress=not plan.run.quiet,
             )
+            refreshing.callback = lambda: live.maybe_refresh(loop.result)
             try:
+                live.maybe_refresh(loop.result)  # the page exists from the start
                 result = loop.run()
             except KeyboardInterrupt:
+                _final_page(live, loop)
                 print(
                     f"\n{prog}: interrupted; {len(store)} evaluations are in {plan.store_path}; "
                     "continue with --resume",
@@ -235,8 +258,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                 export.export_csv(evaluator.store, out / "flights.csv")
             if importlib.util.find_spec("pyarrow") is not None:  # optional extra
                 export.export_parquet(store, out / "evaluations.parquet")
-            method = "" if plan.run.method == "surrogate" else f" (method {plan.run.method})"
-            report = write_report(result, out, title=f"SBO run: {plan.run.problem}{method}")
+            report = live.refresh(result, running=False)
     except (StoreError, OSError) as exc:  # e.g. disk full mid-run: what is stored is kept
         first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         print(
@@ -257,6 +279,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
     print(f"{prog}: report: {report}")
     return 0
+
+
+def _final_page(live: Any, loop: Any) -> None:
+    """After an interrupt: the report once more, marked interrupted and without reloading."""
+    try:
+        result = dataclasses.replace(loop.result(), stop_reason="interrupted")
+        live.refresh(result, running=False, fly_new=False)
+    except BaseException:  # noqa: BLE001 - best effort (also a second Ctrl-C): the store has it
+        pass
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -1,23 +1,36 @@
-"""Run report: ``report.md`` (the paper's Table I form) and the best-loss-over-iterations plot.
+"""Run report: ``report.md`` and ``report.html`` (the same content, the page self-contained).
 
-Every plot is a PNG written next to a CSV with the same numbers.
+Sections: the paper's Table I form (target / nominal / optimised), why the run stopped in words,
+for a landing run the nominal and optimised ALIP references and twin flights overlaid, the best
+loss over the iterations, the inputs against their bounds (which are at a bound?), and the
+surrogate's held-out accuracy per output. Every plot is a PNG written next to a CSV with the
+same numbers (:mod:`sbo.report_figures`); the words are :mod:`sbo.report_text`, the page
+:mod:`sbo.report_html`. ``report.md`` and ``report.html`` are written atomically, so a report
+refreshed while the run goes on (:mod:`sbo.report_live`) is never seen half-written.
 """
 
 from __future__ import annotations
 
 import csv
 import math
+from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
 
+from sbo.report_figures import plot_accuracy, plot_inputs, plot_trajectories
+from sbo.report_html import write_atomic, write_html
+from sbo.report_text import (
+    ReportContext,
+    accuracy_lines,
+    input_rows,
+    inputs_lines,
+    stop_sentence,
+    unit_of,
+)
+from sbo.report_text import fmt as _fmt
 from sbo.result import Result
 
 __all__ = ["plot_best_loss", "table_one", "write_history_csv", "write_report"]
-
-
-def _fmt(v: float | None, digits: int = 4) -> str:
-    if v is None or not math.isfinite(v):
-        return "—"
-    return f"{v:.{digits}g}" if abs(v) < 1e4 else f"{v:.0f}"
 
 
 def table_one(result: Result) -> str:
@@ -66,7 +79,7 @@ def write_history_csv(result: Result, path: Path) -> Path:
     return path
 
 
-def plot_best_loss(result: Result, out_dir: Path) -> tuple[Path, Path]:
+def plot_best_loss(result: Result, out_dir: Path, cache: dict | None = None) -> tuple[Path, Path]:
     """``best_loss.png`` and ``best_loss.csv``: best real loss (and queried loss) per iteration.
 
     Iteration 0 on the plot is the state after the initial design; iteration ``i`` >= 1 is after
@@ -81,7 +94,12 @@ def plot_best_loss(result: Result, out_dir: Path) -> tuple[Path, Path]:
     init_best = math.nan if init_best is None else float(init_best)
     rows = [(0, math.nan, init_best)]
     rows += [(h.iteration + 1, h.loss, h.best_loss) for h in result.history]
-    csv_path = out_dir / "best_loss.csv"
+    csv_path, png_path = out_dir / "best_loss.csv", out_dir / "best_loss.png"
+    key = repr((rows, result.stop_reason, result.nominal.loss if result.nominal else None))
+    if cache is not None and cache.get("best_loss") == key and png_path.exists():
+        return png_path, csv_path
+    if cache is not None:
+        cache["best_loss"] = key
     with open(csv_path, "w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(["iteration", "queried_loss", "best_loss"])
@@ -107,22 +125,126 @@ def plot_best_loss(result: Result, out_dir: Path) -> tuple[Path, Path]:
     ax.set_title(f"best loss over iterations ({result.stop_reason})")
     ax.grid(alpha=0.3)
     ax.legend()
-    fig.tight_layout()
-    png_path = out_dir / "best_loss.png"
+    fig.subplots_adjust(left=0.16, right=0.97, top=0.9, bottom=0.14)  # not tight_layout: 2x time
     fig.savefig(png_path)
     plt.close(fig)
     return png_path, csv_path
 
 
-def write_report(result: Result, out_dir: str | Path, title: str = "SBO run") -> Path:
-    """Write ``report.md``, ``best_loss.png/.csv`` and ``history.csv`` into ``out_dir``."""
+def _touchdown_lines(trajectories: Mapping[str, Any], result: Result) -> list[str]:
+    """Markdown table: each flown case's status and touchdown outputs against the targets."""
+    names = list(result.targets)
+    head = [f"{n} ({unit_of(n)})" if unit_of(n) else n for n in names]
+    lines = ["| flight | status | " + " | ".join(head) + " |", "|---|---|" + "---:|" * len(names)]
+    lines.append("| target | | " + " | ".join(_fmt(result.targets[n]) for n in names) + " |")
+    for case, t in trajectories.items():
+        cells = " | ".join(_fmt(t.outputs.get(n)) for n in names)
+        lines.append(f"| {case} | {t.status} | {cells} |")
+    return lines
+
+
+def _trajectory_section(
+    trajectories: Mapping[str, Any], result: Result, context: ReportContext, out: Path, cache
+) -> list[str]:
+    if not trajectories:
+        return []
+    png, _ = plot_trajectories(trajectories, out, cache, result.targets)
+    return [
+        "## Trajectories: nominal and optimised",
+        "",
+        "ALIP's reference (dashed) and the twin's flight of it (solid), for the nominal and the "
+        "optimised inputs: altitude, speed, sink rate below "
+        "150 ft and speedbrake against downrange (threshold at x = 0).",
+        "",
+        f"![trajectories]({png.name})",
+        "",
+        *_touchdown_lines(trajectories, result),
+        "",
+        "Numbers: `trajectories.csv` (case, source alip/twin, x, t, h, KEAS, sink rate, "
+        "speedbrake).",
+        "",
+        *([context.note, ""] if context.note else []),
+    ]
+
+
+def _inputs_section(result: Result, context: ReportContext, out: Path, cache) -> list[str]:
+    rows = input_rows(result, context)
+    if not rows:
+        if result.best is None:
+            return []
+        lines = ["## Optimised inputs", "", "| input | nominal | optimised |", "|---|---:|---:|"]
+        nom = result.nominal.inputs if result.nominal else {}
+        for k, v in result.best.inputs.items():
+            lines.append(f"| {k} | {_fmt(nom.get(k), 6)} | {_fmt(v, 6)} |")
+        return [*lines, ""]
+    png, _ = plot_inputs(rows, context.at_bound, out, cache)
+    return [
+        "## Inputs against their bounds",
+        "",
+        "Each input as (x − lower) / (upper − lower): 0 is the lower bound, 1 the upper.",
+        "",
+        f"![inputs]({png.name})",
+        "",
+        *inputs_lines(rows, context.at_bound),
+        "",
+        "Numbers: `inputs.csv`.",
+        "",
+    ]
+
+
+def _accuracy_section(result: Result, context: ReportContext, out: Path, cache) -> list[str]:
+    lines = ["## Surrogate accuracy (held-out)", "", *accuracy_lines(result, context), ""]
+    figure = plot_accuracy(result, out, cache, context.tolerances)
+    if figure is not None:
+        lines += [f"![surrogate accuracy]({figure[0].name})", "", "Numbers: `accuracy.csv`.", ""]
+    return lines
+
+
+def write_report(
+    result: Result,
+    out_dir: str | Path,
+    title: str = "SBO run",
+    *,
+    context: ReportContext | None = None,
+    trajectories: Mapping[str, Any] | None = None,
+    running: bool = False,
+    cache: dict | None = None,
+    footer: str = "",
+) -> Path:
+    """Write ``report.md``, ``report.html`` and their figures into ``out_dir``; the md path.
+
+    Parameters
+    ----------
+    result : Result
+        The run (``loop.result()`` while it runs, ``stop_reason`` "running").
+    out_dir : str or Path
+        Output directory (created).
+    title : str
+        The report's heading.
+    context : ReportContext, optional
+        Bounds, goal tolerances and stopping settings (without: no normalised inputs and
+        sentences without the settings' numbers).
+    trajectories : mapping of str to Trajectory, optional
+        ``{"nominal": ..., "optimised": ...}`` flights (:meth:`sbo.landing.LandingProblem.trajectory`);
+        none (non-landing problems): no trajectory section.
+    running : bool
+        The run goes on: ``report.html`` reloads itself in a browser.
+    cache : dict, optional
+        Kept between calls: figures whose numbers did not change are not drawn again.
+    footer : str
+        A last paragraph (e.g. what the live refreshes cost).
+    """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    png, _ = plot_best_loss(result, out)
+    context = context or ReportContext()
+    png, _ = plot_best_loss(result, out, cache)
     write_history_csv(result, out / "history.csv")
     red = result.reduction
+    why = stop_sentence(result, context)
     lines = [
         f"# {title}",
+        "",
+        f"**{'Status' if running else 'Why the run stopped'}:** {why}",
         "",
         "## Table I form: target / nominal / optimised",
         "",
@@ -136,6 +258,7 @@ def write_report(result: Result, out_dir: str | Path, title: str = "SBO run") ->
         f"- surrogate hyper-parameters: {result.hyper or 'defaults'}",
         f"- failed evaluations in training: {result.extra.get('failure_policy', 'exclude')}",
         "",
+        *_trajectory_section(trajectories or {}, result, context, out, cache),
         "## Best loss over iterations",
         "",
         f"![best loss]({png.name})",
@@ -143,13 +266,12 @@ def write_report(result: Result, out_dir: str | Path, title: str = "SBO run") ->
         "Numbers: `best_loss.csv`; per-iteration details (surrogate validation MAE, wall times of",
         "train / search / simulate): `history.csv`; every evaluation: `evaluations.csv`.",
         "",
+        *_inputs_section(result, context, out, cache),
+        *_accuracy_section(result, context, out, cache),
     ]
-    if result.best is not None:
-        lines += ["## Optimised inputs", "", "| input | nominal | optimised |", "|---|---:|---:|"]
-        nom = result.nominal.inputs if result.nominal else {}
-        for k, v in result.best.inputs.items():
-            lines.append(f"| {k} | {_fmt(nom.get(k), 6)} | {_fmt(v, 6)} |")
-        lines.append("")
-    path = out / "report.md"
-    path.write_text("\n".join(lines))
+    if footer:
+        lines += ["---", "", footer, ""]
+    text = "\n".join(lines)
+    path = write_atomic(out / "report.md", text)
+    write_html(text, out, title, running, why)
     return path

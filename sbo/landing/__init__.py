@@ -6,7 +6,9 @@ twin) <- :mod:`~sbo.landing.problem` (:class:`LandingProblem`: i-loads -> ALIP -
 """
 
 from sbo.landing.problem import (
+    TRAJECTORY_COLUMNS,
     LandingProblem,
+    Trajectory,
     build_landing_problem,
     planning_vehicle,
     simulation_version,
@@ -37,9 +39,11 @@ __all__ = [
     "LANDING_TARGETS",
     "LANDING_TOLERANCES",
     "LANDING_WEIGHTS",
+    "TRAJECTORY_COLUMNS",
     "DispersedFlight",
     "LandingProblem",
     "RobustLandingProblem",
+    "Trajectory",
     "build_landing_problem",
     "build_robust_landing_problem",
     "load_dispersions",

@@ -12,7 +12,9 @@ module (e.g. to build a command line) does not load casadi or JSBSim.
 
 from __future__ import annotations
 
+import math
 import time
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -28,7 +30,89 @@ from sbo.landing.spec import (
 from sbo.objective import Objective
 from sbo.problems.protocol import Outcome, bounds_array, statuses_of
 
-__all__ = ["LandingProblem", "build_landing_problem", "planning_vehicle", "simulation_version"]
+__all__ = [
+    "TRAJECTORY_COLUMNS",
+    "LandingProblem",
+    "Trajectory",
+    "build_landing_problem",
+    "planning_vehicle",
+    "simulation_version",
+]
+
+#: Columns of :attr:`Trajectory.reference` and :attr:`Trajectory.flight` (units in the names;
+#: ``sink_fps`` is the main-gear sink rate, positive down).
+TRAJECTORY_COLUMNS: tuple[str, ...] = ("x_ft", "t_s", "h_ft", "keas", "sink_fps", "speedbrake_deg")
+_N_REFERENCE = 400  # reference samples over the whole approach (plus as many in the last 4000 ft)
+_FINAL_FT = 4000.0
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """One input vector planned by ALIP and flown by the twin, as plain arrays (for reports).
+
+    Attributes
+    ----------
+    status, reason : str
+        The flight's status (``"infeasible"`` when ALIP found no reference) and its reason.
+    outputs : dict of str to float
+        The touchdown outputs (:data:`~sbo.landing.LANDING_OUTPUTS`; NaN when none).
+    reference : dict of str to ndarray
+        ALIP's reference sampled along downrange, :data:`TRAJECTORY_COLUMNS` (empty when
+        infeasible): x (ft), planned time (s), main-gear height (ft), KEAS, sink rate (ft/s,
+        positive down), planned speedbrake (deg).
+    flight : dict of str to ndarray
+        The twin's 25 Hz log up to touchdown, same columns (empty when not flown).
+    wall_s : float
+        Wall time of the plan and the flight, s.
+    """
+
+    status: str
+    reason: str
+    outputs: dict[str, float]
+    reference: dict[str, np.ndarray] = field(default_factory=dict, compare=False, repr=False)
+    flight: dict[str, np.ndarray] = field(default_factory=dict, compare=False, repr=False)
+    wall_s: float = 0.0
+
+
+def _reference_arrays(reference: Any) -> dict[str, np.ndarray]:
+    """ALIP's reference on a downrange grid, denser over the last :data:`_FINAL_FT` ft."""
+    x0, x1 = float(reference.x_start_ft), float(reference.touchdown.x_ft)
+    x = np.unique(
+        np.concatenate(
+            [
+                np.linspace(x0, x1, _N_REFERENCE),
+                np.linspace(max(x0, x1 - _FINAL_FT), x1, _N_REFERENCE),
+            ]
+        )
+    )
+    t = reference.time_s(x)
+    h = reference.altitude_ft(x)
+    sink = -np.gradient(h, t) if len(x) > 1 else np.zeros_like(x)
+    prof_x, prof_hdot = reference.profile["x_ft"], reference.profile["hdot_fps"]
+    inside = (x >= prof_x[0]) & (x <= prof_x[-1])
+    sink[inside] = -np.interp(x[inside], prof_x, prof_hdot)
+    return {
+        "x_ft": x,
+        "t_s": t,
+        "h_ft": h,
+        "keas": reference.speed_keas(x),
+        "sink_fps": sink,
+        "speedbrake_deg": reference.speedbrake_deg(x),
+    }
+
+
+def _flight_arrays(td: Any) -> dict[str, np.ndarray]:
+    """The twin's log up to (and including) the first row at or past the touchdown point."""
+    log = td.log
+    n = len(log)
+    if td.ok and math.isfinite(td.downrange_ft):
+        past = np.nonzero(log["x_ft"] >= td.downrange_ft)[0]
+        n = int(past[0]) + 1 if len(past) else n
+    cols = {"x_ft": "x_ft", "t_s": "t_s", "h_ft": "h_ft", "keas": "keas"}
+    out = {k: np.asarray(log[v][:n], dtype=float) for k, v in cols.items()}
+    out["sink_fps"] = -np.asarray(log["hdot_fps"][:n], dtype=float)
+    out["speedbrake_deg"] = np.asarray(log["speedbrake_deg"][:n], dtype=float)
+    return out
 
 
 def simulation_version() -> str:
@@ -103,6 +187,41 @@ class LandingProblem:
 
         return solve(ILoads.from_vector(np.asarray(x, dtype=float)), vehicle=self._planner)
 
+    def trajectory(self, x: np.ndarray) -> Trajectory:
+        """Plan ``x`` with ALIP and fly it with the twin (with its log); never raises.
+
+        The flight is the one :meth:`evaluate` scores (same vehicle and disturbances), so the
+        outputs are equal to the stored ones.
+        """
+        t0 = time.perf_counter()
+        nan = dict.fromkeys(self.output_names, math.nan)
+        try:
+            import twin
+            from alip import InfeasibleILoads
+
+            try:
+                reference = self.plan(x)
+            except InfeasibleILoads as exc:
+                return Trajectory("infeasible", str(exc), nan, wall_s=time.perf_counter() - t0)
+            td = twin.fly(reference, log=True, **self._fly_kwargs())
+            ref = _reference_arrays(reference)
+        except Exception as exc:  # noqa: BLE001 - a report must not stop on one bad flight
+            reason = f"{type(exc).__name__}: {exc}"
+            return Trajectory("error", reason, nan, wall_s=time.perf_counter() - t0)
+        y = (td.sink_rate_fps, td.horizontal_velocity_kt, td.downrange_ft)
+        outputs = {n: float(math.nan if v is None else v) for n, v in zip(nan, y, strict=True)}
+        return Trajectory(
+            td.status, td.reason, outputs, ref, _flight_arrays(td), time.perf_counter() - t0
+        )
+
+    def _fly_kwargs(self) -> dict[str, Any]:
+        kwargs: dict[str, Any] = {}
+        if self.vehicle is not None:
+            kwargs["vehicle"] = self.vehicle
+        if self.disturbances is not None:
+            kwargs["disturbances"] = self.disturbances
+        return kwargs
+
     def evaluate(self, x: np.ndarray) -> Outcome:
         """Plan with ALIP and fly with the twin; never raises."""
         t0 = time.perf_counter()
@@ -114,12 +233,7 @@ class LandingProblem:
                 reference = self.plan(x)
             except InfeasibleILoads as exc:
                 return Outcome.failure("infeasible", str(exc), time.perf_counter() - t0)
-            kwargs: dict[str, Any] = {}
-            if self.vehicle is not None:
-                kwargs["vehicle"] = self.vehicle
-            if self.disturbances is not None:
-                kwargs["disturbances"] = self.disturbances
-            td = twin.fly(reference, **kwargs)
+            td = twin.fly(reference, **self._fly_kwargs())
         except Exception as exc:  # noqa: BLE001 - every failure becomes a stored outcome
             return Outcome.failure(
                 "error", f"{type(exc).__name__}: {exc}", time.perf_counter() - t0
