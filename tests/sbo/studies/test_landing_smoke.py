@@ -1,0 +1,53 @@
+"""The studies on the real landing problem (ALIP + JSBSim twin) with a budget of seconds."""
+
+import json
+import re
+
+import pytest
+
+from sbo.config import SearchConfig, TrainConfig, TuningConfig
+from sbo.studies import StudyConfig, landing_problems, run_studies
+
+
+def _tiny() -> StudyConfig:
+    loop = StudyConfig.smoke().loop.replace(
+        n_initial=16,
+        max_iterations=1,
+        tuning=TuningConfig(n_trials=0),
+        train=TrainConfig(max_epochs=30, patience=5),
+        search=SearchConfig(starts=6, steps=20),
+    )
+    return StudyConfig.smoke().replace(
+        sizes=(8,),
+        sensitivity_n=8,
+        n_test=4,
+        design_chunk=16,
+        design_cap=96,
+        test_cap=48,
+        loop=loop,
+    )
+
+
+def test_table1_and_feasible_share_on_the_twin(tmp_path):
+    info = run_studies(
+        _tiny(),
+        landing_problems(),
+        tmp_path / "out",
+        tmp_path / "store.sqlite",
+        only=["data", "table1"],
+        command="pytest",
+    )
+    assert set(info["walls_s"]) == {"data", "table1"}
+    data = json.loads((tmp_path / "out" / "data.json").read_text())
+    t1 = json.loads((tmp_path / "out" / "table1.json").read_text())
+    assert re.fullmatch(r"[0-9a-f]{16}", t1["source"]["simulation_version"])
+    split = data["data"]["split"]["design"]
+    assert split["ok"] + split["alip_infeasible"] + split["twin_failed"] == pytest.approx(1.0)
+    assert data["data"]["n_design_ok"] >= 8 and data["data"]["n_test_ok"] >= 4
+    rows = {r["row"]: r for r in t1["data"]["rows"]}
+    assert rows["nominal"]["status"] == "ok"
+    assert rows["optimised"]["loss"] <= rows["nominal"]["loss"]
+    assert 0.0 < rows["optimised"]["sink_rate_fps"] < 9.6  # positive down, under the limit
+    assert t1["data"]["reused_flights"] == 16  # the initial design came from the shared data
+    for name in ("data", "table1"):
+        assert (tmp_path / "out" / f"{name}.png").stat().st_size > 5000
