@@ -30,44 +30,46 @@ class ILoadSpec:
 
 
 #: The i-loads in vector order. Nominal values are the Shuttle light-weight, nominal-aim-point set
-#: (GLS-SSV ``SimpleGPCSystem.cpp`` i-loads, docs/sources.md). Bounds are the project's geometric
-#: box narrowed around nominal where the full box has no circle-exponential junction
-#: (r_flare, sigma, h_cloop, gamma_shallow, x_aim) or exceeds speedbrake authority (qbar, gamma_steep);
-#: docs/alip.md gives the measured feasible share of the box.
+#: (GLS-SSV ``SimpleGPCSystem.cpp`` i-loads, docs/sources.md). Bounds are each i-load's
+#: engineering range (docs/alip.md, "Bounds"): wide enough for the heavy-weight orbiter set
+#: (-18 deg steep glide, ~32,000 ft flare radius, ~205 KEAS touchdown) and for re-design after
+#: an aero change. Much of the box has no ALIP solution (no circle-exponential junction, beyond
+#: speedbrake authority, over the load limit); the optimiser's feasibility model learns that part.
+#: h_flare and h_cloop meet at 1,800 ft so that the two ranges cannot put the flares out of order.
 ILOAD_SPECS: tuple[ILoadSpec, ...] = (
     ILoadSpec(
-        "qbar_ref_psf", "dynamic pressure held on the steep glide", "psf", 305.0, 290.0, 340.0
+        "qbar_ref_psf", "dynamic pressure held on the steep glide", "psf", 305.0, 260.0, 360.0
     ),
     ILoadSpec(
         "v_land_keas",
         "touchdown equivalent airspeed the energy solution aims for",
         "KEAS",
         195.0,
-        180.0,
-        200.0,
+        175.0,
+        215.0,
     ),
-    ILoadSpec("gamma_steep_deg", "steep (outer) glide-slope angle", "deg", -20.0, -21.0, -19.0),
+    ILoadSpec("gamma_steep_deg", "steep (outer) glide-slope angle", "deg", -20.0, -22.0, -17.0),
     ILoadSpec(
         "x_zero_ft",
         "steep glide-slope aim point (ground intercept)",
         "ft",
         -7500.0,
-        -8500.0,
-        -6500.0,
+        -9000.0,
+        -5000.0,
     ),
-    ILoadSpec("h_flare_ft", "open-loop pre-flare altitude", "ft", 2000.0, 1850.0, 2400.0),
+    ILoadSpec("h_flare_ft", "open-loop pre-flare altitude", "ft", 2000.0, 1800.0, 2500.0),
     ILoadSpec(
-        "h_cloop_ft", "closed-loop circular flare altitude (tangency)", "ft", 1700.0, 1500.0, 1800.0
+        "h_cloop_ft", "closed-loop circular flare altitude (tangency)", "ft", 1700.0, 1200.0, 1800.0
     ),
-    ILoadSpec("r_flare_ft", "circular flare radius", "ft", 26000.0, 25000.0, 34000.0),
-    ILoadSpec("sigma_ft", "exponential decay distance", "ft", 920.0, 600.0, 1400.0),
-    ILoadSpec("gamma_shallow_deg", "shallow (inner) glide-slope angle", "deg", -1.5, -2.0, -1.0),
-    ILoadSpec("x_aim_ft", "shallow glide-slope aim point", "ft", 1000.0, 500.0, 1500.0),
-    ILoadSpec("h_final_flare_ft", "final flare entry altitude", "ft", 60.0, 30.0, 90.0),
+    ILoadSpec("r_flare_ft", "circular flare radius", "ft", 26000.0, 20000.0, 40000.0),
+    ILoadSpec("sigma_ft", "exponential decay distance", "ft", 920.0, 400.0, 2000.0),
+    ILoadSpec("gamma_shallow_deg", "shallow (inner) glide-slope angle", "deg", -1.5, -3.0, -0.5),
+    ILoadSpec("x_aim_ft", "shallow glide-slope aim point", "ft", 1000.0, 0.0, 2500.0),
+    ILoadSpec("h_final_flare_ft", "final flare entry altitude", "ft", 60.0, 30.0, 120.0),
     ILoadSpec(
-        "hdot_final_fps", "final flare sink-rate target at touchdown", "ft/s", -3.0, -4.0, -1.5
+        "hdot_final_fps", "final flare sink-rate target at touchdown", "ft/s", -3.0, -5.0, -1.0
     ),
-    ILoadSpec("h_gear_ft", "landing-gear deploy altitude", "ft", 300.0, 200.0, 450.0),
+    ILoadSpec("h_gear_ft", "landing-gear deploy altitude", "ft", 300.0, 150.0, 500.0),
 )
 
 _SPEC_BY_NAME = {s.name: s for s in ILOAD_SPECS}

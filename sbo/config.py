@@ -216,7 +216,7 @@ class StopConfig:
     """
 
     tolerances: dict[str, float] | None = None
-    patience: int = 10
+    patience: int = 20
     min_improvement: float = 1e-4
     repeat_tol: float = 1e-3
 

@@ -52,7 +52,7 @@ def test_every_query_flies_the_same_draws(base, monkeypatch):
     monkeypatch.setattr(twin, "fly", spy)
     robust = RobustLandingProblem(base, Dispersions.default("light"), RobustConfig(n=3, seed=5))
     other = base.nominal.copy()
-    other[0] = 0.5 * (base.bounds[0, 0] + base.nominal[0])  # other i-loads
+    other[0] = base.nominal[0] + 10.0  # other i-loads (qbar 315 psf: ALIP solves it)
     flight = robust.member_problem()
     for x in (base.nominal, other):
         for j in range(3):
