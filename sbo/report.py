@@ -17,7 +17,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from sbo.report_figures import plot_accuracy, plot_inputs, plot_trajectories
+from sbo.report_figures import new_figure, plot_accuracy, plot_inputs, plot_trajectories
 from sbo.report_html import write_atomic, write_html
 from sbo.report_text import (
     ReportContext,
@@ -85,11 +85,6 @@ def plot_best_loss(result: Result, out_dir: Path, cache: dict | None = None) -> 
     Iteration 0 on the plot is the state after the initial design; iteration ``i`` >= 1 is after
     the ``i``-th surrogate query. The nominal loss is drawn as a horizontal reference.
     """
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
-
     init_best = result.extra.get("initial_best_loss")
     init_best = math.nan if init_best is None else float(init_best)
     rows = [(0, math.nan, init_best)]
@@ -104,7 +99,8 @@ def plot_best_loss(result: Result, out_dir: Path, cache: dict | None = None) -> 
         w = csv.writer(fh)
         w.writerow(["iteration", "queried_loss", "best_loss"])
         w.writerows(rows)
-    fig, ax = plt.subplots(figsize=(6.0, 3.6), dpi=120)
+    fig = new_figure(6.0, 3.6, dpi=120)
+    ax = fig.subplots()
     it = [r[0] for r in rows]
     ax.step(it, [r[2] for r in rows], where="post", label="best so far", color="C0")
     ax.plot(
@@ -127,7 +123,6 @@ def plot_best_loss(result: Result, out_dir: Path, cache: dict | None = None) -> 
     ax.legend()
     fig.subplots_adjust(left=0.16, right=0.97, top=0.9, bottom=0.14)  # not tight_layout: 2x time
     fig.savefig(png_path)
-    plt.close(fig)
     return png_path, csv_path
 
 

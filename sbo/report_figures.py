@@ -22,7 +22,13 @@ from typing import Any
 from sbo.report_text import InputRow, unit_of
 from sbo.result import Result
 
-__all__ = ["TRAJECTORY_FIELDS", "plot_accuracy", "plot_inputs", "plot_trajectories"]
+__all__ = [
+    "TRAJECTORY_FIELDS",
+    "new_figure",
+    "plot_accuracy",
+    "plot_inputs",
+    "plot_trajectories",
+]
 
 #: Columns of ``trajectories.csv`` (one row per sample; ``case`` is nominal/optimised, ``source``
 #: alip (the reference) or twin (the flight)).
@@ -50,13 +56,18 @@ def _unchanged(cache: dict | None, name: str, key: str, png: Path) -> bool:
     return False
 
 
-def _pyplot():
-    import matplotlib
+def new_figure(width_in: float, height_in: float, dpi: int = 100):
+    """A matplotlib :class:`~matplotlib.figure.Figure` on the Agg canvas, without pyplot.
 
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
+    No global pyplot state is touched, so figures can be drawn on a background thread
+    (:mod:`sbo.report_live`) and need no closing.
+    """
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
 
-    return plt
+    fig = Figure(figsize=(width_in, height_in), dpi=dpi)
+    FigureCanvasAgg(fig)
+    return fig
 
 
 def _series(traj: Any, part: str) -> dict:
@@ -111,8 +122,8 @@ def plot_trajectories(
                 [case, source, *(float(s[c][i]) for c in TRAJECTORY_FIELDS[2:])] for i in range(n)
             ]
     csv_path.write_text(_csv_text(TRAJECTORY_FIELDS, rows))
-    plt = _pyplot()
-    fig, ax = plt.subplots(2, 2, figsize=(11, 7.2), dpi=100)
+    fig = new_figure(11, 7.2)
+    ax = fig.subplots(2, 2)
     # fixed margins: constrained or tight layout would double the drawing time of a refresh
     fig.subplots_adjust(left=0.07, right=0.985, top=0.9, bottom=0.075, hspace=0.32, wspace=0.2)
     panels = (
@@ -150,7 +161,6 @@ def plot_trajectories(
     ax[1, 0].legend(fontsize=8)
     fig.suptitle("ALIP reference (dashed) and twin flight (solid): " + ", ".join(titles.values()))
     fig.savefig(png)
-    plt.close(fig)
     return png, csv_path
 
 
@@ -168,9 +178,9 @@ def plot_inputs(rows: Sequence[InputRow], at_bound: float, out_dir: Path, cache=
     if _unchanged(cache, "inputs", text, png):
         return png, csv_path
     csv_path.write_text(text)
-    plt = _pyplot()
     width, height = 8.0, 0.34 * len(rows) + 1.5
-    fig, a = plt.subplots(figsize=(width, height), dpi=100)
+    fig = new_figure(width, height)
+    a = fig.subplots()
     longest = max((len(r.name) + len(unit_of(r.name)) + 3 for r in rows), default=4)
     left = min(0.6, (0.3 + 0.085 * longest) / width)  # room for the tick labels, inches
     fig.subplots_adjust(left=left, right=0.97, top=1 - 0.35 / height, bottom=1.05 / height)
@@ -187,7 +197,6 @@ def plot_inputs(rows: Sequence[InputRow], at_bound: float, out_dir: Path, cache=
     a.legend(loc="upper center", bbox_to_anchor=(0.5, -0.55 / (height - 1.4)), ncol=2, fontsize=8)
     a.set_title("inputs against their bounds (grey: within the at-bound margin)")
     fig.savefig(png)
-    plt.close(fig)
     return png, csv_path
 
 
@@ -215,8 +224,8 @@ def plot_accuracy(
     if _unchanged(cache, "accuracy", text + repr(sorted(tolerances.items())), png):
         return png, csv_path
     csv_path.write_text(text)
-    plt = _pyplot()
-    fig, axes = plt.subplots(1, len(names), figsize=(3.4 * len(names), 2.8), dpi=100)
+    fig = new_figure(3.4 * len(names), 2.8)
+    axes = fig.subplots(1, len(names))
     fig.subplots_adjust(left=0.22 / len(names), right=0.98, top=0.88, bottom=0.18, wspace=0.4)
     axes = [axes] if len(names) == 1 else list(axes)
     it = [row[0] for row in data]
@@ -231,5 +240,4 @@ def plot_accuracy(
         a.set_ylim(bottom=0)
         a.grid(alpha=0.3)
     fig.savefig(png)
-    plt.close(fig)
     return png, csv_path

@@ -6,15 +6,20 @@ points the callback at :meth:`LiveReport.maybe_refresh` with the loop's ``result
 ``report.md`` and ``report.html`` are rewritten during the run (throttled to one refresh every
 ``min_interval_s``) and once more at the end. The loop itself is not changed.
 
-The report's trajectories (:meth:`sbo.landing.LandingProblem.trajectory`, one ALIP plan and one
-twin flight each) are flown once per input vector and kept, so a refresh flies only when the
-best point changed; figures whose numbers did not change are not drawn again.
+What a refresh costs the run: :meth:`LiveReport.maybe_refresh` runs on the loop's thread and
+only takes ``loop.result()`` and, when the nominal or best point changed, flies its trajectory
+(:meth:`sbo.landing.LandingProblem.trajectory`: one ALIP plan and one twin flight, once per input
+vector); the figures, ``report.md`` and ``report.html`` are drawn and written by one background
+thread (matplotlib's object API, no pyplot state), which always draws the latest state and skips
+the ones it did not get to. Figures whose numbers did not change are not drawn again. The final
+report (:meth:`LiveReport.refresh`) waits for the thread and is written on the caller's thread.
 """
 
 from __future__ import annotations
 
 import math
 import sys
+import threading
 import time
 from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
@@ -24,7 +29,22 @@ from sbo.report import write_report
 from sbo.report_text import ReportContext
 from sbo.result import Result
 
-__all__ = ["LiveReport", "RefreshingEvaluator", "trajectory_source"]
+__all__ = [
+    "COST_FACTOR",
+    "MIN_INTERVAL_S",
+    "LiveReport",
+    "RefreshingEvaluator",
+    "trajectory_source",
+]
+
+#: Least time between two refreshes during a run, s (the page reloads every
+#: :data:`sbo.report_html.REFRESH_S`).
+MIN_INTERVAL_S = 5.0
+#: A refresh during the run waits at least this many times the last refresh's wall time (drawing
+#: included), so the refreshes take at most about 1/20 = 5 % of the run's CPU time.
+COST_FACTOR = 20.0
+#: Draw and write the pages of :meth:`LiveReport.maybe_refresh` on a background thread.
+BACKGROUND = True
 
 
 def trajectory_source(problem: Any) -> Callable[[Any], Any] | None:
@@ -72,7 +92,7 @@ class RefreshingEvaluator:
 
 
 class LiveReport:
-    """Writes the run report, during the run (throttled) and at its end.
+    """Writes the run report, during the run (throttled, drawn in the background) and at its end.
 
     Parameters
     ----------
@@ -84,11 +104,14 @@ class LiveReport:
         Bounds, tolerances and stopping settings.
     fly : callable, optional
         ``fly(x) -> Trajectory`` (:func:`trajectory_source`); None: no trajectory figure.
-    min_interval_s : float
-        Least time between two refreshes during the run, s.
-    cost_factor : float
+    min_interval_s : float, optional
+        Least time between two refreshes during the run, s (default :data:`MIN_INTERVAL_S`).
+    cost_factor : float, optional
         The next refresh during the run waits at least this many times the last refresh's wall
-        time, so refreshes take at most about ``1 / cost_factor`` of the run.
+        time (default :data:`COST_FACTOR`).
+    background : bool, optional
+        Draw the pages of :meth:`maybe_refresh` on a background thread (default
+        :data:`BACKGROUND`).
     """
 
     def __init__(
@@ -97,23 +120,33 @@ class LiveReport:
         title: str,
         context: ReportContext,
         fly: Callable[[Any], Any] | None = None,
-        min_interval_s: float = 5.0,
-        cost_factor: float = 20.0,
+        min_interval_s: float | None = None,
+        cost_factor: float | None = None,
+        background: bool | None = None,
     ) -> None:
         self.out_dir = Path(out_dir)
         self.title = title
         self.context = context
         self.fly = fly
-        self.min_interval_s = float(min_interval_s)
-        self.cost_factor = float(cost_factor)
+        self.min_interval_s = float(MIN_INTERVAL_S if min_interval_s is None else min_interval_s)
+        self.cost_factor = float(COST_FACTOR if cost_factor is None else cost_factor)
+        self.background = BACKGROUND if background is None else bool(background)
         self.cache: dict[str, Any] = {}
         self._flights: dict[tuple[float, ...], Any] = {}
         self._next = -math.inf  # time.monotonic() of the earliest next refresh during the run
         self._warned = False
+        self._cond = threading.Condition()
+        self._job: tuple[Result, dict[str, Any]] | None = None
+        self._busy = False
+        self._thread: threading.Thread | None = None
         #: trajectories flown and their wall time, s
         self.n_flown, self.fly_s = 0, 0.0
-        #: wall time of every refresh, s, including the trajectories flown in it
-        self.timings: list[float] = []
+        #: wall time of each refresh on the loop's thread (result, flights, hand-over), s
+        self.on_path: list[float] = []
+        #: wall time of the ``result_of()`` call of each refresh, s
+        self.result_s: list[float] = []
+        #: wall time of each page drawn and written (figures, report.md, report.html), s
+        self.drawing: list[float] = []
         self._t_start = time.perf_counter()
 
     def trajectories(self, result: Result, fly_new: bool = True) -> dict[str, Any]:
@@ -142,24 +175,22 @@ class LiveReport:
 
     def cost_line(self) -> str:
         """One line on what the refreshes so far cost (for the report's end)."""
-        if not self.timings:
+        if not self.drawing:
             return ""
-        t = sorted(self.timings)
+        res, draw = sorted(self.result_s) or [0.0], sorted(self.drawing)
         wall = time.perf_counter() - self._t_start
-        share = f", {100 * sum(t) / wall:.1f} % of the {wall:.0f} s so far" if wall > 0 else ""
+        total = sum(self.on_path) + sum(draw)
+        share = f"; all of it {100 * total / wall:.1f} % of the {wall:.0f} s so far" if wall else ""
         return (
-            f"Report refreshes before this one: {len(t)}, median {t[len(t) // 2]:.3f} s, "
-            f"largest {t[-1]:.2f} s, {sum(t):.2f} s in all{share}; of that "
-            f"{self.n_flown} trajectory flights (ALIP + twin) took {self.fly_s:.2f} s."
+            f"Live report refreshes: {len(self.on_path)}. On the run's path: `loop.result()` "
+            f"median {res[len(res) // 2]:.3f} s, {self.n_flown} trajectory flights (ALIP + twin, "
+            f"once per new nominal or best point) {self.fly_s:.2f} s in all; drawn and written "
+            f"{'in the background' if self.background else 'on the run path'}: {len(draw)} pages, "
+            f"median {draw[len(draw) // 2]:.3f} s{share}."
         )
 
-    def refresh(self, result: Result, running: bool, fly_new: bool = True) -> Path:
-        """Write the report of ``result`` now; the ``report.md`` path.
-
-        ``fly_new`` False: no new trajectory is flown (e.g. after an interrupt).
-        """
+    def _write(self, result: Result, trajectories: dict[str, Any], running: bool) -> Path:
         t0 = time.perf_counter()
-        trajectories = self.trajectories(result, fly_new)
         path = write_report(
             result,
             self.out_dir,
@@ -171,25 +202,78 @@ class LiveReport:
             footer=self.cost_line(),
         )
         cost = time.perf_counter() - t0
-        self.timings.append(cost)
-        self._next = time.monotonic() + max(self.min_interval_s, self.cost_factor * cost)
+        self.drawing.append(cost)
+        wait = max(self.min_interval_s, self.cost_factor * cost)
+        self._next = max(self._next, time.monotonic() + wait)
         return path
+
+    def refresh(self, result: Result, running: bool, fly_new: bool = True) -> Path:
+        """Write the report of ``result`` now, on this thread; the ``report.md`` path.
+
+        Waits for a page the background thread is drawing. ``fly_new`` False: no new trajectory
+        is flown (e.g. after an interrupt).
+        """
+        self.wait()
+        return self._write(result, self.trajectories(result, fly_new), running)
 
     def maybe_refresh(self, result_of: Callable[[], Result]) -> bool:
         """Refresh (running state) unless the last one was too recent (``min_interval_s``,
-        ``cost_factor``); True when it refreshed.
+        ``cost_factor``); True when it refreshed (or handed the page to the background thread).
 
-        A failure to write (e.g. a full disk) is reported once on stderr and does not stop the
-        run; the final report is written by the caller.
+        A failure (e.g. a full disk) is reported once on stderr and does not stop the run; the
+        final report is written by the caller.
         """
-        if time.monotonic() < self._next:
+        now = time.monotonic()
+        if now < self._next:
             return False
+        self._next = now + self.min_interval_s
+        t0 = time.perf_counter()
         try:
-            self.refresh(result_of(), running=True)
+            result = result_of()
+            self.result_s.append(time.perf_counter() - t0)
+            trajectories = self.trajectories(result)
+            if self.background:
+                self._submit(result, trajectories)
+            else:
+                self._write(result, trajectories, running=True)
         except Exception as exc:  # noqa: BLE001 - a report refresh never stops the run
-            self._next = time.monotonic() + self.min_interval_s
-            if not self._warned:
-                print(f"sbo.optimize: warning: report refresh failed: {exc}", file=sys.stderr)
-                self._warned = True
+            self._warn(exc)
             return False
+        finally:
+            self.on_path.append(time.perf_counter() - t0)
         return True
+
+    # ------------------------------------------------------------------ background thread
+    def _submit(self, result: Result, trajectories: dict[str, Any]) -> None:
+        with self._cond:
+            self._job = (result, trajectories)  # a page not drawn yet is replaced: latest wins
+            self._cond.notify_all()
+        if self._thread is None:
+            self._thread = threading.Thread(target=self._drain, name="sbo-report", daemon=True)
+            self._thread.start()
+
+    def _drain(self) -> None:
+        while True:
+            with self._cond:
+                while self._job is None:
+                    self._cond.wait()
+                (result, trajectories), self._job = self._job, None
+                self._busy = True
+            try:
+                self._write(result, trajectories, running=True)
+            except Exception as exc:  # noqa: BLE001 - reported, the run goes on
+                self._warn(exc)
+            finally:
+                with self._cond:
+                    self._busy = False
+                    self._cond.notify_all()
+
+    def wait(self, timeout_s: float | None = None) -> bool:
+        """Wait until the background thread has drawn every page handed to it; False on timeout."""
+        with self._cond:
+            return self._cond.wait_for(lambda: self._job is None and not self._busy, timeout_s)
+
+    def _warn(self, exc: BaseException) -> None:
+        if not self._warned:
+            print(f"sbo.optimize: warning: report refresh failed: {exc}", file=sys.stderr)
+            self._warned = True
