@@ -9,7 +9,8 @@ Default (``make studies``): every analysis of :mod:`sbo.studies` on the landing 
 docs/figures/studies, simulations in runs/studies/store.sqlite (an interrupted run resumes from
 it), and the studies section of docs/RESULTS.md rewritten. ``--smoke``: a budget of seconds, into
 runs/studies-smoke (RESULTS.md untouched unless ``--results`` is given). ``--render-only``:
-re-render the markdown from the JSON files in ``--out`` without computing anything.
+re-render the markdown and redraw the figures from the JSON files in ``--out``, computing
+nothing.
 Exit codes: 0 done, 2 bad flag.
 """
 
@@ -43,7 +44,9 @@ def parse(argv: list[str] | None) -> argparse.Namespace:
     ap.add_argument("--store", type=Path, help="SQLite store of the simulations")
     ap.add_argument("--results", type=Path, help="markdown file whose studies section is replaced")
     ap.add_argument("--no-results", action="store_true", help="do not touch any RESULTS.md")
-    ap.add_argument("--render-only", action="store_true", help="only re-render the markdown")
+    ap.add_argument(
+        "--render-only", action="store_true", help="only re-render markdown and figures"
+    )
     ap.add_argument("--problem", choices=("landing", "landing-like"), default="landing")
     args = ap.parse_args(argv)
     if args.workers < 1:
@@ -68,7 +71,7 @@ def main(argv: list[str] | None = None) -> int:
     raw = sys.argv[1:] if argv is None else list(argv)
     args = parse(raw)
     if args.render_only:
-        render(args.out, args.results)
+        render(args.out, args.results, figures=True)
         print(f"studies: rendered {args.out / 'studies.md'}")
         return 0
     config = StudyConfig.smoke() if args.smoke else StudyConfig()

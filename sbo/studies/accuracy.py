@@ -24,7 +24,7 @@ from sbo.feasibility import FeasibilityModel
 from sbo.proposal import derive_seed
 from sbo.studies.context import Study
 from sbo.studies.shared import datasets, product_hyper
-from sbo.studies.training import RecordingSurrogate, fit_surrogate, test_metrics
+from sbo.studies.training import RecordingSurrogate, fit_surrogate, score_predictions
 
 __all__ = ["calibration", "early_stop", "run_accuracy", "run_epochs"]
 
@@ -110,7 +110,7 @@ def run_accuracy(study: Study) -> dict[str, Any]:
     data = {
         "outputs": list(names),
         "n_train": len(X),
-        "metrics": test_metrics(P, Yt),
+        "metrics": score_predictions(P, Yt),
         "classifier": clf,
         "points": points,
         "csv": {"": points, "calibration": clf.get("calibration", [])},

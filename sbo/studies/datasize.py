@@ -18,7 +18,7 @@ import numpy as np
 from sbo.proposal import derive_seed
 from sbo.studies.context import Study
 from sbo.studies.shared import datasets, product_hyper
-from sbo.studies.training import fit_surrogate, test_metrics
+from sbo.studies.training import fit_surrogate, score_predictions
 
 __all__ = ["knee", "run_datasize"]
 
@@ -74,7 +74,7 @@ def run_datasize(study: Study) -> dict[str, Any]:
         X, Y, flown = design.first_ok(n)
         for r in range(cfg.repeats):
             sur = fit_surrogate(X, Y, hyper, loop.train, derive_seed(cfg.seed, r, f"datasize/{n}"))
-            m = test_metrics(sur.predict(Xt), Yt)
+            m = score_predictions(sur.predict(Xt), Yt)
             row = {"n_train": n, "flown": flown, "repeat": r, "total": m["total"]}
             row.update({f"nmae_{o}": v for o, v in zip(names, m["nmae"], strict=True)})
             row.update({f"mae_{o}": v for o, v in zip(names, m["mae"], strict=True)})

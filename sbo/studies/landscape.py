@@ -171,6 +171,8 @@ def run_paths(study: Study) -> dict[str, Any]:
             "path": rs.paths[k].tolist(),
             "loss_start": float(rs.path_losses[k, 0]),
             "loss_end": float(rs.path_losses[k, -1]),
+            "best_step": int(np.argmin(rs.path_losses[k])),
+            "best": rs.candidates[k][free].tolist(),
         }
         for k in shown
     ]

@@ -103,25 +103,20 @@ def plot_landscape(land: dict[str, Any], path: Path) -> None:
     p_ok = np.asarray(land["p_ok"], dtype=float)
     norm = _norm([pred, meas])
     fig, axes = plt.subplots(1, 2, figsize=(11.5, 4.6), sharey=True)
+    cmap = plt.get_cmap("viridis").with_extremes(bad="0.82")  # failed flights: grey
     for ax, grid, title in (
         (axes[0], pred, "surrogate prediction"),
         (axes[1], meas, "twin (measured)"),
     ):
-        m = ax.pcolormesh(
-            a,
-            b,
-            np.where(grid > 0, grid, norm.vmin).T,
-            norm=norm,
-            shading="nearest",
-            cmap="viridis",
-        )
+        shown = np.ma.masked_invalid(np.clip(grid, norm.vmin, None))
+        m = ax.pcolormesh(a, b, shown.T, norm=norm, shading="nearest", cmap=cmap)
         ax.set_title(title)
         _grid_axes(ax, land)
     if np.any(p_ok < 0.5) and min(len(a), len(b)) > 1:
         axes[0].contourf(a, b, p_ok.T, levels=[0, 0.5], colors="none", hatches=["///"])
         axes[0].contour(a, b, p_ok.T, levels=[0.5], colors="r", linewidths=1)
     bad = np.argwhere(~np.isfinite(meas))
-    axes[1].plot(a[bad[:, 0]], b[bad[:, 1]], "x", color="r", ms=5, label="failed flight")
+    axes[1].plot(a[bad[:, 0]], b[bad[:, 1]], "x", color="r", ms=5, label="failed flight (grey)")
     axes[0].plot([], [], color="r", label="classifier p(ok) = 0.5 (hatched: < 0.5)")
     for ax in axes:
         ax.legend(fontsize=7, loc="upper right")
@@ -155,13 +150,13 @@ def plot_paths(data: dict[str, Any], land: dict[str, Any], path: Path) -> None:
     )
     for q in sorted(data["paths"], key=lambda q: q["winner"]):
         xy = np.asarray(q["path"])
-        ax.plot(
-            xy[:, 0], xy[:, 1], color="w" if q["winner"] else "k", lw=1.6 if q["winner"] else 0.9
-        )
-        ax.plot(*xy[0], "o", color="tab:red", ms=5)
-        ax.plot(*xy[-1], "o", color="tab:green", ms=5)
+        win = q["winner"]
+        ax.plot(xy[:, 0], xy[:, 1], color="w" if win else "k", lw=1.4 if win else 0.7, alpha=0.8)
+    for q in data["paths"]:
+        ax.plot(*q["path"][0], "o", color="tab:red", ms=5, mec="k", mew=0.5)
+        ax.plot(*q.get("best", q["path"][-1]), "o", color="tab:green", ms=6 if q["winner"] else 5, mec="k", mew=0.5)
     ax.plot([], [], "o", color="tab:red", label="start")
-    ax.plot([], [], "o", color="tab:green", label="end")
+    ax.plot([], [], "o", color="tab:green", label="end (best point visited, kept)")
     ax.plot([], [], color="w", label="winner")
     wa, wb = (a[-1] - a[0]) * 0.04, (b[-1] - b[0]) * 0.04
     ax.set_xlim(a[0] - wa, a[-1] + wa)
@@ -188,6 +183,8 @@ def plot_history(runs: dict[str, dict[str, Any]], path: Path) -> None:
             [r["best_loss"] if r["best_loss"] is not None else np.nan for r in h], dtype=float
         )
         ax.plot(it, loss, "o", label="queried point (twin)")
+        pred = [r["predicted_loss"] if r.get("predicted_loss") is not None else np.nan for r in h]
+        ax.plot(it, pred, "v", color="0.55", ms=4, label="its surrogate prediction")
         ax.step(
             np.r_[0, it],
             np.r_[run["initial_best_loss"] or np.nan, best],

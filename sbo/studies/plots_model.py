@@ -87,6 +87,8 @@ def plot_datasize(data: dict[str, Any], path: Path) -> None:
             va="bottom",
         )
     ax.set_xscale("log", base=2)
+    ax.set_xticks(n, [f"{v:.0f}" for v in n])
+    ax.minorticks_off()
     ax.set_xlabel("successful training flights")
     ax.set_ylabel("held-out MAE / mean abs. deviation")
     ax.set_title(f"Surrogate loss vs training-set size ({data['n_test']} held-out flights)")

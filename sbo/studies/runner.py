@@ -118,8 +118,32 @@ def run_studies(
     return info
 
 
-def render(out: Path, results: Path | None = None) -> str:
-    """Render ``studies.md`` from the JSON files in ``out``; splice it into ``results``."""
+def redraw(docs: dict[str, dict[str, Any]], out: Path) -> None:
+    """Draw every figure again from the analyses' JSON documents (by name)."""
+    from sbo.studies import plots_design as pd
+    from sbo.studies import plots_model as pm
+
+    d = {k: v["data"] for k, v in docs.items()}
+    draw = {
+        "data": lambda: pd.plot_data(d["data"], out / "data.png"),
+        "table1": lambda: pd.plot_inputs(d["table1"]["inputs"], out / "table1.png"),
+        "datasize": lambda: pm.plot_datasize(d["datasize"], out / "datasize.png"),
+        "accuracy": lambda: pm.plot_accuracy(d["accuracy"], out / "accuracy.png"),
+        "epochs": lambda: pm.plot_epochs(d["epochs"], out / "epochs.png"),
+        "sensitivity": lambda: pm.plot_sensitivity(d["sensitivity"], out / "sensitivity.png"),
+        "landscape": lambda: pd.plot_landscape(d["landscape"], out / "landscape.png"),
+        "paths": lambda: pd.plot_paths(d["paths"], d["landscape"], out / "paths.png"),
+        "table2": lambda: pd.plot_redesign(d["table2"], out / "table2.png"),
+        "history": lambda: pd.plot_history(d["history"]["runs"], out / "history.png"),
+    }
+    for name, fn in draw.items():
+        if name in d and (name != "paths" or "landscape" in d):
+            fn()
+
+
+def render(out: Path, results: Path | None = None, *, figures: bool = False) -> str:
+    """Render ``studies.md`` from the JSON files in ``out`` (and, with ``figures``, draw the
+    figures again); splice it into ``results``."""
     docs = {}
     for name in ANALYSES:
         path = out / f"{name}.json"
@@ -127,6 +151,8 @@ def render(out: Path, results: Path | None = None) -> str:
             docs[name] = json.loads(path.read_text())
     run_path = out / "run.json"
     run_info = json.loads(run_path.read_text()) if run_path.exists() else None
+    if figures:
+        redraw(docs, out)
     base = results.parent if results is not None else out
     section = render_section(docs, run_info, out, base)
     (out / "studies.md").write_text(section)

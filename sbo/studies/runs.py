@@ -103,19 +103,22 @@ def record_point(
 
 
 def best_curve(records: list[EvaluationRecord], objective: Objective, n_initial: int) -> list:
-    """Best loss after each simulation, in the loop's order: nominal, design, iterations.
+    """Best loss against simulations spent: ``[simulations, best loss]`` pairs.
 
-    The initial batch is flown as one batch, so its best counts at its end
-    (:func:`simulations_to`); the list holds ``[simulations, best loss]`` pairs.
+    One point when the initial batch (nominal and design, flown together) is done, then one
+    per iteration's query; ``n_initial`` is the design size (the batch is ``n_initial + 1``).
     """
     from sbo.keys import is_initial_data
 
+    def loss(rec: EvaluationRecord) -> float:
+        return float(objective(np.asarray(rec.outputs))) if rec.ok else math.inf
+
     init = [r for r in records if is_initial_data(r.key)]
     rest = sorted((r for r in records if not is_initial_data(r.key)), key=lambda r: r.key)
-    best, out = math.inf, []
-    for k, rec in enumerate(init + rest, start=1):
-        if rec.ok:
-            best = min(best, float(objective(np.asarray(rec.outputs))))
+    best = min((loss(r) for r in init), default=math.inf)
+    out = [[max(len(init), n_initial + 1), best if math.isfinite(best) else None]]
+    for k, rec in enumerate(rest, start=out[0][0] + 1):
+        best = min(best, loss(rec))
         out.append([k, best if math.isfinite(best) else None])
     return out
 

@@ -25,7 +25,7 @@ from scipy.stats import spearmanr
 from sbo.proposal import derive_seed
 from sbo.studies.context import Study
 from sbo.studies.shared import datasets, product_hyper
-from sbo.studies.training import fit_surrogate, test_metrics
+from sbo.studies.training import fit_surrogate, score_predictions
 
 __all__ = ["binned_index", "run_sensitivity"]
 
@@ -66,7 +66,7 @@ def _loo(study: Study) -> tuple[list[dict[str, Any]], float, float, int]:
         seed = derive_seed(cfg.seed, r, f"sensitivity/{tag}")
         sur = fit_surrogate(X[:, keep], Y, hyper, loop.train, seed)
         bar.update(1)
-        return test_metrics(sur.predict(Xt[:, keep]), Yt)
+        return score_predictions(sur.predict(Xt[:, keep]), Yt)
 
     base = [score(list(range(d)), r, "all") for r in range(cfg.repeats)]
     base_total = np.array([m["total"] for m in base])

@@ -7,7 +7,7 @@ epoch, the validation MAE of each output in physical units and, when given, the 
 held-out test set. It can also start from a trained surrogate's weights and scaling instead of
 a fresh initialisation (fine-tuning, used by the warm-start re-design).
 
-:func:`test_metrics` scores a surrogate on held-out data: MAE per output (physical units), the
+:func:`score_predictions` scores a surrogate on held-out data: MAE per output (physical units), the
 MAE normalised by the mean absolute deviation of the test outputs around their median (1 = no
 better than predicting a constant), their mean over the outputs (the "total"), and Pearson r.
 """
@@ -24,7 +24,7 @@ import torch
 from sbo.config import HyperParams, TrainConfig
 from sbo.surrogate import FitInfo, Surrogate, _mlp, torch_threads
 
-__all__ = ["RecordingSurrogate", "fit_surrogate", "test_metrics"]
+__all__ = ["RecordingSurrogate", "fit_surrogate", "score_predictions"]
 
 
 class RecordingSurrogate(Surrogate):
@@ -180,7 +180,7 @@ def fit_surrogate(
     return Surrogate(hyper, train).fit(X, Y, seed=seed)
 
 
-def test_metrics(predicted: np.ndarray, actual: np.ndarray) -> dict[str, Any]:
+def score_predictions(predicted: np.ndarray, actual: np.ndarray) -> dict[str, Any]:
     """Accuracy of predictions (N, n) against actual outputs (N, n), physical units.
 
     Returns
