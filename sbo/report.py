@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import csv
 import math
+import time
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -79,12 +80,22 @@ def write_history_csv(result: Result, path: Path) -> Path:
     return path
 
 
+def _minor_label(v: float, _pos: Any = None) -> str:
+    """Label of a minor log tick: ``f"{v:g}"`` at 2, 3 and 5 times a power of ten, else ""."""
+    if not v > 0:
+        return ""
+    mantissa = v / 10 ** math.floor(math.log10(v) + 1e-12)
+    return f"{v:g}" if any(abs(mantissa - m) < 1e-6 for m in (2, 3, 5)) else ""
+
+
 def plot_best_loss(result: Result, out_dir: Path, cache: dict | None = None) -> tuple[Path, Path]:
     """``best_loss.png`` and ``best_loss.csv``: best real loss (and queried loss) per iteration.
 
     Iteration 0 on the plot is the state after the initial design; iteration ``i`` >= 1 is after
     the ``i``-th surrogate query. The nominal loss is drawn as a horizontal reference.
     """
+    from matplotlib.ticker import FuncFormatter
+
     init_best = result.extra.get("initial_best_loss")
     init_best = math.nan if init_best is None else float(init_best)
     rows = [(0, math.nan, init_best)]
@@ -116,6 +127,9 @@ def plot_best_loss(result: Result, out_dir: Path, cache: dict | None = None) -> 
     finite = [v for r in rows for v in r[1:] if math.isfinite(v)]
     if finite and min(finite) > 0:
         ax.set_yscale("log")  # one bad query must not flatten the best-so-far curve
+        # 0.2, 0.5, 1, 2 rather than 2x10^-1 ...: minor labels only at 2, 3 and 5 x 10^k
+        ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+        ax.yaxis.set_minor_formatter(FuncFormatter(_minor_label))
     ax.set_xlabel("iteration (0 = after initial design)")
     ax.set_ylabel("objective loss")
     ax.set_title(f"best loss over iterations ({result.stop_reason})")
@@ -268,5 +282,6 @@ def write_report(
         lines += ["---", "", footer, ""]
     text = "\n".join(lines)
     path = write_atomic(out / "report.md", text)
-    write_html(text, out, title, running, why)
+    state = f"({'' if running else result.stop_reason + ', '}written {time.strftime('%H:%M:%S')})"
+    write_html(text, out, title, running, state)
     return path

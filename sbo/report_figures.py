@@ -108,6 +108,8 @@ def plot_trajectories(
     targets : mapping of str to float, optional
         Objective targets: ``sink_rate_fps`` is drawn as a line on the sink-rate panel.
     """
+    from matplotlib.ticker import MaxNLocator
+
     targets = dict(targets or {})
     png, csv_path = out_dir / "trajectories.png", out_dir / "trajectories.csv"
     titles = {c: f"{c}: {t.status}" for c, t in trajectories.items()}
@@ -153,6 +155,7 @@ def plot_trajectories(
         if col == "sink_fps" and "sink_rate_fps" in targets:
             target = targets["sink_rate_fps"]
             a.axhline(target, ls=":", color="0.3", lw=1, label=f"target {target:g} ft/s")
+        a.xaxis.set_major_locator(MaxNLocator(7))  # -35000 ... 5000 ft: no crowded labels
         a.set_xlabel("downrange x (ft, threshold at 0)")
         a.set_ylabel(ylabel)
         a.set_title(title)

@@ -171,7 +171,7 @@ def write_html(
     """
     meta = f'<meta http-equiv="refresh" content="{int(refresh_s)}">\n' if running else ""
     css_class = "running" if running else "stopped"
-    label = f"Running: this page reloads every {int(refresh_s)} s." if running else "Finished."
+    label = f"Running: this page reloads every {int(refresh_s)} s." if running else "Stopped."
     page = (
         '<!DOCTYPE html>\n<html lang="en">\n<head>\n<meta charset="utf-8">\n'
         f"{meta}<title>{html.escape(title)}</title>\n<style>{_CSS}</style>\n</head>\n<body>\n"

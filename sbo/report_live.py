@@ -40,9 +40,9 @@ __all__ = [
 #: Least time between two refreshes during a run, s (the page reloads every
 #: :data:`sbo.report_html.REFRESH_S`).
 MIN_INTERVAL_S = 5.0
-#: A refresh during the run waits at least this many times the last refresh's wall time (drawing
-#: included), so the refreshes take at most about 1/20 = 5 % of the run's CPU time.
-COST_FACTOR = 20.0
+#: A refresh during the run waits at least this many times the median time of drawing a page, so
+#: the drawing thread is busy at most about 1/10 of the time (one core).
+COST_FACTOR = 10.0
 #: Draw and write the pages of :meth:`LiveReport.maybe_refresh` on a background thread.
 BACKGROUND = True
 
@@ -107,8 +107,9 @@ class LiveReport:
     min_interval_s : float, optional
         Least time between two refreshes during the run, s (default :data:`MIN_INTERVAL_S`).
     cost_factor : float, optional
-        The next refresh during the run waits at least this many times the last refresh's wall
-        time (default :data:`COST_FACTOR`).
+        The next refresh during the run waits at least this many times the median time of
+        drawing a page (the first page, which also imports matplotlib, left out; default
+        :data:`COST_FACTOR`).
     background : bool, optional
         Draw the pages of :meth:`maybe_refresh` on a background thread (default
         :data:`BACKGROUND`).
@@ -178,15 +179,16 @@ class LiveReport:
         if not self.drawing:
             return ""
         res, draw = sorted(self.result_s) or [0.0], sorted(self.drawing)
-        wall = time.perf_counter() - self._t_start
-        total = sum(self.on_path) + sum(draw)
-        share = f"; all of it {100 * total / wall:.1f} % of the {wall:.0f} s so far" if wall else ""
+        wall = max(time.perf_counter() - self._t_start, 1e-9)
+        path = sum(self.on_path)
+        where = "in the background" if self.background else "on the run's path"
         return (
-            f"Live report refreshes: {len(self.on_path)}. On the run's path: `loop.result()` "
-            f"median {res[len(res) // 2]:.3f} s, {self.n_flown} trajectory flights (ALIP + twin, "
-            f"once per new nominal or best point) {self.fly_s:.2f} s in all; drawn and written "
-            f"{'in the background' if self.background else 'on the run path'}: {len(draw)} pages, "
-            f"median {draw[len(draw) // 2]:.3f} s{share}."
+            f"Live report refreshes: {len(self.on_path)}, {path:.2f} s on the run's path in all "
+            f"({100 * path / wall:.1f} % of the {wall:.0f} s so far): `loop.result()` median "
+            f"{res[len(res) // 2]:.3f} s, {self.n_flown} trajectory flights so far (ALIP + "
+            f"twin, once per new nominal or best point; this page's included) {self.fly_s:.2f} s. Pages drawn and written {where}: "
+            f"{len(draw)}, median {draw[len(draw) // 2]:.3f} s, {sum(draw):.2f} s in all "
+            f"({100 * sum(draw) / wall:.1f} % of the time)."
         )
 
     def _write(self, result: Result, trajectories: dict[str, Any], running: bool) -> Path:
@@ -201,9 +203,10 @@ class LiveReport:
             cache=self.cache,
             footer=self.cost_line(),
         )
-        cost = time.perf_counter() - t0
-        self.drawing.append(cost)
-        wait = max(self.min_interval_s, self.cost_factor * cost)
+        self.drawing.append(time.perf_counter() - t0)
+        later = sorted(self.drawing[1:])  # the first page also pays matplotlib's import
+        typical = later[len(later) // 2] if later else 0.0
+        wait = max(self.min_interval_s, self.cost_factor * typical)
         self._next = max(self._next, time.monotonic() + wait)
         return path
 

@@ -165,9 +165,12 @@ def inputs_lines(rows: list[InputRow], at_bound: float) -> list[str]:
     at = [f"`{r.name}` ({r.at_bound})" for r in rows if r.at_bound]
     pct = f"{100 * at_bound:g} %"
     answer = (
-        f"{len(at)} of {len(rows)} inputs are within {pct} of the box width of a bound: "
+        f"{len(at)} of {len(rows)} inputs {'is' if len(at) == 1 else 'are'} within {pct} of the "
+        "box width of a bound: "
         + ", ".join(at)
-        + ". The optimiser pushes against the box there: widening that bound may lower the loss."
+        + ". The optimiser pushes against the box there: widening "
+        + ("that bound" if len(at) == 1 else "those bounds")
+        + " may lower the loss."
         if at
         else f"None of the {len(rows)} inputs is within {pct} of the box width of a bound."
     )

@@ -351,7 +351,7 @@ def test_meta_refresh_only_while_running(tmp_path):
     assert live.maybe_refresh(lambda: result("running")) is False  # throttled
     live.refresh(result("goal"), running=False)
     page = (tmp_path / "report.html").read_text()
-    assert "http-equiv" not in page and "Finished." in page
+    assert "http-equiv" not in page and "Stopped." in page
     check_self_contained(page)
     assert sorted(p.name for p in tmp_path.iterdir() if p.name.startswith(".")) == []
 

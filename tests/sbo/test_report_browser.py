@@ -81,7 +81,8 @@ def screenshot(page: Path, png: Path, width: int = 1200) -> Path:
     try:
         driver.get(page.resolve().as_uri())
         height = driver.execute_script("return document.documentElement.scrollHeight")
-        driver.set_window_size(width, int(height) + 40)
+        metrics = {"width": width, "height": int(height), "deviceScaleFactor": 1, "mobile": False}
+        driver.execute_cdp_cmd("Emulation.setDeviceMetricsOverride", metrics)
         driver.save_screenshot(str(png))
     finally:
         driver.quit()
@@ -130,7 +131,7 @@ def test_report_page_loads_with_every_figure_and_no_error(browser, landing_run):
     headings = [h.text for h in browser.find_elements("tag name", "h2")]
     assert "Trajectories: nominal and optimised" in headings
     assert "Inputs against their bounds" in headings
-    assert browser.find_element("css selector", ".state").text.startswith("Finished.")
+    assert browser.find_element("css selector", ".state").text.startswith("Stopped.")
 
 
 def test_running_page_reloads_itself(browser, landing_run, tmp_path):
