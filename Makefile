@@ -38,6 +38,12 @@ bench: $(STAMP)
 bench-study: $(STAMP)
 	$(BIN)/python benchmarks/bench_sample_efficiency.py --seeds 10 --initial 400 --iterations 30 --out runs/sample_efficiency/landing-10
 
+# The paper's analyses on our twin (sbo/studies): docs/figures/studies/* and the studies section
+# of docs/RESULTS.md; simulations kept in runs/studies/store.sqlite (resumes). Run time: see below.
+.PHONY: studies
+studies: $(STAMP)
+	$(BIN)/python scripts/studies.py --workers 2
+
 lint: $(STAMP)
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .

@@ -154,7 +154,14 @@ def plot_paths(data: dict[str, Any], land: dict[str, Any], path: Path) -> None:
         ax.plot(xy[:, 0], xy[:, 1], color="w" if win else "k", lw=1.4 if win else 0.7, alpha=0.8)
     for q in data["paths"]:
         ax.plot(*q["path"][0], "o", color="tab:red", ms=5, mec="k", mew=0.5)
-        ax.plot(*q.get("best", q["path"][-1]), "o", color="tab:green", ms=6 if q["winner"] else 5, mec="k", mew=0.5)
+        ax.plot(
+            *q.get("best", q["path"][-1]),
+            "o",
+            color="tab:green",
+            ms=6 if q["winner"] else 5,
+            mec="k",
+            mew=0.5,
+        )
     ax.plot([], [], "o", color="tab:red", label="start")
     ax.plot([], [], "o", color="tab:green", label="end (best point visited, kept)")
     ax.plot([], [], color="w", label="winner")

@@ -259,13 +259,31 @@ def _point_table(rows: list[dict[str, Any]], outs: list[str]) -> str:
     return _table(header, body)
 
 
-def _runs(t1: dict[str, Any] | None, t2: dict[str, Any] | None, outs: list[str]) -> list[str]:
+def _runs(
+    t1: dict[str, Any] | None, t2: dict[str, Any] | None, outs: list[str], max_iterations: Any
+) -> list[str]:
     lines: list[str] = []
     if t1:
+        hist = t1["history"]
+        failed = sum(1 for h in hist if h["status"] != "ok")
+        init, best = t1["initial_best_loss"], t1["best_loss"]
+        gained = init is not None and best is not None and best < init - 1e-12
         lines += [
             "### 7-8. Table I and the iteration history (still air)",
             "",
-            f"The product's run (`sbo.Loop`, {t1['n_initial']} Sobol points + at most the configured iterations): {t1['stop_reason']} after {t1['iterations']} iterations, {t1['n_evaluations']} simulations ({t1['n_failed']} failed; {t1['reused_flights']} answered from the shared design), loss {fmt(t1['nominal_loss'])} → {fmt(t1['best_loss'])} (initial design's best {fmt(t1['initial_best_loss'])}).",
+            f"The product's run (`sbo.Loop`: {t1['n_initial']} Sobol "
+            f"points + at most {max_iterations} iterations, Optuna-tuned network, feasibility "
+            f"classifier): **{t1['stop_reason']}** after {t1['iterations']} iterations, "
+            f"{t1['n_evaluations']} simulations ({t1['n_failed']} failed; "
+            f"{t1['reused_flights']} answered from the shared design), loss "
+            f"{fmt(t1['nominal_loss'])} → {fmt(best)}. The initial design's best was "
+            f"{fmt(init)}: the iterations "
+            + (
+                f"improved it by {fmt(100 * (1 - best / init), 3)} %"
+                if gained
+                else "**did not improve on it**"
+            )
+            + f"; {failed} of the {len(hist)} queries failed (status other than ok).",
             "",
             _point_table(t1["rows"], outs),
             "",
@@ -276,7 +294,14 @@ def _runs(t1: dict[str, Any] | None, t2: dict[str, Any] | None, outs: list[str])
             "",
             _point_table(t2["rows"], outs),
             "",
-            f"Warm start against a re-design from scratch (simulations on the perturbed vehicle; an initial batch counts whole; level every run reaches: {fmt(t2['common_level'])}):",
+            "Re-design from scratch (the product's run on the perturbed vehicle) against two warm "
+            "starts from the Table I run: *warm_points* flies the previous optimum first, then "
+            "the previous run's best other points and fresh Sobol points, then the product's "
+            "iterations; *warm_finetune* has the same design, and every iteration fine-tunes a "
+            "network trained on the previous (still-air) data instead of training a fresh one, "
+            "with the feasibility classifier trained on the previous flights too. Simulations are "
+            "counted on the perturbed vehicle; an initial batch counts whole. Level every run "
+            f"reaches: {fmt(t2['common_level'])}.",
             "",
             _table(
                 [
@@ -331,7 +356,8 @@ def render_section(
         if "paths" in data:
             lines += [_link(out, base, "paths.png"), ""]
     outs = next((d["outputs"] for d in data.values() if "outputs" in d), list(UNIT))
-    lines += _runs(data.get("table1"), data.get("table2"), outs)
+    max_it = docs["table1"]["config"]["loop"]["max_iterations"] if "table1" in docs else "n/a"
+    lines += _runs(data.get("table1"), data.get("table2"), outs, max_it)
     for name in ("history", "table1", "table2"):
         if name in data:
             lines += [_link(out, base, f"{name}.png"), ""]
