@@ -5,7 +5,8 @@ Precedence: built-in defaults < ``--config`` TOML < flags. Every invalid flag, k
 one-line message. TOML layout (every section and key optional; unknown keys are errors)::
 
     [run]        problem, method, seed, out, store, run_id, workers, dask, timeout_s, aero, quiet
-    [method]     options of a baseline method (e.g. sigma0 = 0.1; see :mod:`sbo.methods`)
+    [method]     options of a baseline method (e.g. sigma0 = 0.1; see :mod:`sbo.methods`) or of
+                 the ensemble method (batch = 4, kappa = 1.0, ...; ``--batch`` sets batch)
     [loop]       n_initial, max_iterations, retune_every, failure_policy
     [hyper]      n_layers, width, lr, batch_size, weight_decay   (used when tuning.n_trials = 0)
     [train]      max_epochs, patience, val_fraction, threads
@@ -150,9 +151,16 @@ def build_parser() -> argparse.ArgumentParser:
     a(
         "--method",
         metavar="NAME",
-        help="optimiser: surrogate (default) | sobol | botorch | botorch-exclude | "
+        help="optimiser: surrogate (default) | ensemble | sobol | botorch | botorch-exclude | "
         "botorch-constrained | botorch-composite | cmaes | cmaes-resample | hebo "
-        "(options in [method]; docs/benchmarks.md)",
+        "(options in [method]; docs/benchmarks.md, docs/ensemble.md)",
+    )
+    a(
+        "--batch",
+        type=_positive_int,
+        metavar="Q",
+        help="--method ensemble: queries per iteration, evaluated in parallel (default 1; "
+        "sets [method] batch; --iterations counts iterations of Q queries)",
     )
     a("--initial", type=_positive_int, metavar="N", help="initial Sobol design size (default 400)")
     a("--iterations", type=_positive_int, metavar="N", help="max surrogate iterations (default 30)")
@@ -270,6 +278,13 @@ def parse(argv: Sequence[str] | None = None) -> RunPlan:
     if args.resume and args.overwrite:
         raise ConfigError("--resume and --overwrite exclude each other")
     robust = _robust(data.get("robust"), args.robust)
+    method_options = dict(data.get("method", {}))
+    if args.batch is not None:
+        if run.method != "ensemble":
+            raise ConfigError(f"--batch applies to --method ensemble, not {run.method!r}")
+        if args.batch < 1:
+            raise ConfigError(f"--batch must be >= 1, got {args.batch}")
+        method_options["batch"] = args.batch
     return RunPlan(
         run=run,
         loop=loop,
@@ -278,7 +293,7 @@ def parse(argv: Sequence[str] | None = None) -> RunPlan:
         overwrite=args.overwrite,
         problem_config=dict(data.get("problem", {})),
         robust=robust,
-        method_options=dict(data.get("method", {})),
+        method_options=method_options,
     )
 
 

@@ -14,6 +14,8 @@ method                   what
 =======================  =====================================================================
 ``surrogate``            the product's loop: MLP surrogate + gradient search, failure policy
                          ``[loop] failure_policy`` (default: feasibility classifier)
+``ensemble``             K-member MLP ensemble, LCB on the objective, TuRBO trust region,
+                         ``--batch q`` queries per iteration (:mod:`sbo.methods.ensemble`)
 ``sobol``                quasi-random search continuing the initial design's Sobol sequence
 ``botorch``              GP on log loss + LogEI, failures get the worst loss (the old baseline)
 ``botorch-exclude``      the same GP with failures left out (the old ``--gp-failure-policy``)
@@ -25,7 +27,9 @@ method                   what
 =======================  =====================================================================
 
 A baseline's options come from the ``[method]`` table of the config (e.g. ``sigma0 = 0.1``);
-its seed is derived from the run's seed (:func:`baseline_seed`).
+its seed is derived from the run's seed (:func:`baseline_seed`). The ensemble's options come from
+the same table (``batch = 4``, ``kappa = 1.0``, ...; :class:`~sbo.methods.ensemble.EnsembleOptions`;
+``--batch`` sets ``batch``) and its queries have their own keys (:func:`sbo.keys.ensemble_key`).
 """
 
 from __future__ import annotations
@@ -74,6 +78,7 @@ def _cls(name: str) -> Callable[..., Any]:
 #: Method names and one line on each (``--method``).
 METHODS: dict[str, str] = {
     "surrogate": "MLP surrogate + gradient search (the product's loop)",
+    "ensemble": "MLP ensemble + LCB + trust region, --batch q queries per iteration",
     "sobol": "quasi-random search (continues the initial Sobol sequence)",
     "botorch": "BoTorch GP + LogEI, failures get the worst loss",
     "botorch-exclude": "BoTorch GP + LogEI, failures left out",
@@ -103,7 +108,14 @@ def make_baseline_for(
     objective: Objective,
     options: Mapping[str, Any] | None = None,
 ) -> Any:
-    """The baseline of method ``name`` for a run (ValueError: unknown name or bad option)."""
+    """The baseline of method ``name`` for a run (ValueError: unknown name or bad option).
+
+    For ``"ensemble"`` (not a baseline) the validated
+    :class:`~sbo.methods.ensemble.EnsembleOptions`, so that a caller checking a method's options
+    before a run (:mod:`sbo.optimize`) needs no special case.
+    """
+    if name == "ensemble":
+        return _ensemble_options(options, config)
     if name not in METHODS or name == "surrogate":
         raise ValueError(f"unknown baseline method {name!r}; known: {sorted(METHODS)}")
     kw: dict[str, Any] = dict(baseline_seed(name, config))
@@ -126,6 +138,14 @@ def make_baseline_for(
         raise ValueError(f"method {name!r}: {exc}") from None
     base.name = name  # the store key prefix: baseline/<method>/
     return base
+
+
+def _ensemble_options(options: Mapping[str, Any] | None, config: LoopConfig) -> Any:
+    from sbo.methods.ensemble import EnsembleOptions
+
+    if config.failure_policy == "penalty":
+        raise ValueError("method 'ensemble' takes failure_policy classifier or exclude")
+    return EnsembleOptions.from_mapping(options)
 
 
 def make_method(
@@ -154,6 +174,11 @@ def make_method(
                 "method 'surrogate' takes no [method] options; use [loop], [search], ..."
             )
         return Loop(problem, objective, config, **kwargs)
+    if name == "ensemble":
+        from sbo.methods.ensemble import EnsembleMethod
+
+        opts = _ensemble_options(options, config)
+        return EnsembleMethod(problem, objective, config, options=opts, **kwargs)
     from sbo.methods.driver import BaselineMethod
 
     if objective is None:

@@ -124,6 +124,17 @@ def test_config_file_sets_values(tmp_path):
     assert res["targets"] == {"y": 0.01}
 
 
+def test_batch_flag_sets_the_ensemble_batch_option(tmp_path):
+    from sbo.cli import parse
+
+    cfg = write(tmp_path, "[method]\nbatch = 2\nkappa = 0.5\n")
+    plan = parse(["--method", "ensemble", "--config", cfg, "--batch", "4", "--initial", "27"])
+    assert plan.method_options == {"batch": 4, "kappa": 0.5}  # the flag beats the file
+    assert plan.loop.n_initial == 27
+    assert parse(["--method", "ensemble", "--config", cfg]).method_options["batch"] == 2
+    assert "batch" not in parse(["--method", "ensemble"]).method_options
+
+
 def strip_times(d):
     if isinstance(d, dict):
         return {k: strip_times(v) for k, v in d.items() if not k.endswith("_s")}

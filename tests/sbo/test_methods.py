@@ -24,7 +24,8 @@ FAST = {
     "botorch-constrained": {"num_restarts": 2, "raw_samples": 64, "maxiter": 30},
     "botorch-composite": {"num_restarts": 2, "raw_samples": 32, "mc_samples": 16, "maxiter": 30},
 }
-BASELINES = [m for m in METHODS if m != "surrogate"]
+#: (the ensemble's tests: tests/sbo/test_methods_ensemble.py)
+BASELINES = [m for m in METHODS if m not in ("surrogate", "ensemble")]
 CHEAP = [m for m in BASELINES if m != "hebo"]  # HEBO: ~5 s per proposal
 
 

@@ -1,4 +1,5 @@
-"""Every baseline method resumes exactly after kill -9 (as the surrogate does, tests/sbo/test_cli.py).
+"""Every baseline method, and the ensemble with batches in flight, resumes exactly after kill -9
+(as the surrogate does, tests/sbo/test_cli.py).
 
 The problem is a user callable that sleeps per call (so the run can be killed between queries)
 and fails in a region of the box (so the replayed failures matter)."""
@@ -39,7 +40,7 @@ _SLOW = ("hebo", "botorch", "botorch-exclude", "cmaes")
 NAMES = [
     pytest.param(m, marks=pytest.mark.slow) if m in _SLOW else m
     for m in METHODS
-    if m != "surrogate"  # its kill test: tests/sbo/test_cli.py
+    if m not in ("surrogate", "ensemble")  # their kill tests: tests/sbo/test_cli.py, below
 ]
 
 
@@ -56,6 +57,16 @@ def count(path, where=""):
         con.close()
 
 
+def rows(path):
+    """Every stored evaluation's key, inputs, outputs and status, by key."""
+    con = sqlite3.connect(f"file:{path}?mode=ro", uri=True)
+    try:
+        q = "select key, inputs, outputs, status from evaluations order by key"
+        return con.execute(q).fetchall()
+    finally:
+        con.close()
+
+
 def decisions(path):
     d = json.loads(Path(path).read_text())
     for h in d["history"]:
@@ -64,10 +75,7 @@ def decisions(path):
     return d
 
 
-@pytest.mark.parametrize("name", NAMES)
-def test_kill_9_then_resume_equals_uninterrupted(tmp_path, monkeypatch, name):
-    if name == "hebo":
-        pytest.importorskip("hebo")
+def write_config(tmp_path, name, method_options=""):
     mod = f"killsim_{name.replace('-', '_')}"
     (tmp_path / f"{mod}.py").write_text(SIM)
     cfg = tmp_path / "c.toml"
@@ -75,8 +83,16 @@ def test_kill_9_then_resume_equals_uninterrupted(tmp_path, monkeypatch, name):
         f'[run]\nproblem = "{mod}:sim"\nmethod = "{name}"\nquiet = true\n'
         '[problem]\ninputs = {a = [-1.0, 1.0], b = [-1.0, 1.0]}\noutputs = ["y"]\n'
         "[objective]\ntargets = {y = 0.0}\n[stop]\npatience = 0\nrepeat_tol = 0.0\n"
-        + (f"[method]\n{OPTIONS[name]}" if name in OPTIONS else "")
+        + (f"[method]\n{method_options}" if method_options else "")
     )
+    return cfg
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_kill_9_then_resume_equals_uninterrupted(tmp_path, monkeypatch, name):
+    if name == "hebo":
+        pytest.importorskip("hebo")
+    cfg = write_config(tmp_path, name, OPTIONS.get(name, ""))
     args = ["--config", str(cfg), "--initial", "6", "--iterations", "6"]
     monkeypatch.syspath_prepend(str(tmp_path))
     ref = tmp_path / "ref"
@@ -107,3 +123,47 @@ def test_kill_9_then_resume_equals_uninterrupted(tmp_path, monkeypatch, name):
     assert decisions(out / "results.json") == decisions(ref / "results.json")
     assert count(out / "store.sqlite") == n_ref
     assert decisions(ref / "results.json")["method"]["name"] == name
+
+
+def test_ensemble_kill_9_with_a_batch_in_flight_then_resume_equals_uninterrupted(
+    tmp_path, monkeypatch
+):
+    """``--method ensemble --batch 4 --workers 2``: killed while a batch of 4 is being simulated
+    (2 workers: some of its queries stored, the others in flight), the resumed run re-proposes
+    the same batch, simulates only its missing queries and ends with the uninterrupted run's
+    records and results."""
+    fast = "members = 4\nwidth = 16\nepochs = 60\nstarts = 16\nsteps = 30\n"
+    cfg = write_config(tmp_path, "ensemble", fast)
+    args = ["--config", str(cfg), "--initial", "6", "--iterations", "3", "--batch", "4"]
+    args += ["--workers", "2"]
+    monkeypatch.syspath_prepend(str(tmp_path))
+    ref = tmp_path / "ref"
+    assert main([*args, "--out", str(ref)]) == 0
+
+    env = dict(os.environ, OMP_NUM_THREADS="1", PYTHONPATH=str(tmp_path))
+    cmd = [sys.executable, "-m", "sbo.optimize", *args]
+    out = tmp_path / "cut"
+    proc = subprocess.Popen(
+        [*cmd, "--out", str(out)], env=env, cwd=ROOT, stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )  # fmt: skip
+    deadline, n = time.time() + 120, 0
+    while time.time() < deadline and proc.poll() is None:  # kill inside a batch
+        n = count(out / "store.sqlite", "where key like 'ensemble/q4/%'")
+        if n >= 2 and n % 4:
+            break
+        time.sleep(0.01)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    assert proc.returncode == -signal.SIGKILL, "the run finished before it was killed"
+    assert n % 4 and not (out / "results.json").exists()
+    n_ref = count(ref / "store.sqlite")
+    assert n_ref == 1 + 6 + 4 * 3 and count(out / "store.sqlite") < n_ref
+    subprocess.run(
+        [*cmd, "--out", str(out), "--resume"], check=True, env=env, cwd=ROOT, capture_output=True
+    )
+    assert decisions(out / "results.json") == decisions(ref / "results.json")
+    assert count(out / "store.sqlite") == n_ref
+    assert rows(out / "store.sqlite") == rows(ref / "store.sqlite")
+    res = decisions(ref / "results.json")
+    assert res["method"]["name"] == "ensemble" and res["iterations"] == 3

@@ -1,0 +1,326 @@
+"""The ``ensemble`` method: K-member MLP ensemble, acquisition on the objective, trust region, batches.
+
+Every iteration ``b`` (a batch of q queries, keys ``ensemble/q<q>/%06d``, :func:`sbo.keys.ensemble_key`;
+query ``j`` belongs to iteration ``j // q``):
+
+1. train a fresh :class:`~sbo.ensemble.Ensemble` on the successful records of the initial data
+   and of iterations ``< b`` (failures never enter the regression), and, when some evaluations
+   failed, the product's feasibility classifier (:func:`sbo.proposal.feasibility_model`, policy
+   ``"classifier"``) on all of them;
+2. replay the trust region (:mod:`sbo.trust_region`) over the losses of iterations ``< b`` and
+   centre it on the best point;
+3. minimise the acquisition (:mod:`sbo.acquisition`; default LCB ``mean - kappa * std`` of the
+   members' losses) plus ``feasibility_weight * -log p(ok | x)`` from ``starts`` points (Sobol in
+   the region and the best point) by projected Adam inside the region;
+4. pick q local minima greedily, at least ``separation * length`` (max-norm, unit coordinates)
+   from each other and from every evaluated point, filling up with the region's Sobol points
+   when fewer qualify, and ask for the q queries together (the evaluator runs them in parallel).
+
+Resume: the proposal of iteration ``b`` is a function of the records of the initial data and of
+iterations ``< b`` only (and of seeds derived from (seed, b, purpose)), so a run killed with a
+batch in flight re-proposes the same batch, checks that the stored part of it is what it
+proposes (else :class:`RuntimeError`: the store was written with other settings) and asks only
+for the rest. docs/ensemble.md has the defaults and the measurements behind them.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import torch
+
+from sbo.acquisition import ACQUISITIONS, Acquisition, member_losses, minimise, select_batch
+from sbo.config import ConfigError, from_dict
+from sbo.ensemble import Ensemble, EnsembleConfig
+from sbo.evaluators import Task
+from sbo.keys import ensemble_prefix, is_initial_data
+from sbo.loop import Loop
+from sbo.proposal import derive_seed, feasibility_model
+from sbo.result import IterationStats, Result
+from sbo.search import sobol
+from sbo.stopping import no_proposal_reason, stop_before
+from sbo.surrogate import torch_threads
+from sbo.trust_region import TrustRegionConfig, TrustRegionState, region, replay
+
+__all__ = ["EnsembleMethod", "EnsembleOptions"]
+
+
+@dataclass(frozen=True)
+class EnsembleOptions:
+    """The ``[method]`` options of ``--method ensemble`` (flat keys; see :meth:`from_mapping`).
+
+    Attributes
+    ----------
+    batch : int
+        Queries per iteration q (``--batch``).
+    acquisition : str
+        One of :data:`sbo.acquisition.ACQUISITIONS`.
+    kappa : float
+        LCB exploration weight.
+    starts, steps : int
+        Multi-start search: start points and projected-Adam steps.
+    search_lr : float
+        Adam step of the search as a fraction of the trust region's length.
+    separation : float
+        Minimum distance of a batch point to the others and to the evaluated points, as a
+        fraction of the trust region's length (max-norm, unit coordinates).
+    ensemble : EnsembleConfig
+        The model (keys ``members``, ``width``, ``n_layers``, ``epochs``, ``lr``,
+        ``weight_decay``, ``bootstrap``, ``threads``).
+    trust_region : TrustRegionConfig
+        The trust region (keys ``tr_enabled``, ``tr_length_init``, ...).
+    """
+
+    batch: int = 1
+    acquisition: str = "lcb"
+    kappa: float = 1.0
+    starts: int = 64
+    steps: int = 100
+    search_lr: float = 0.05
+    separation: float = 0.05
+    ensemble: EnsembleConfig = field(default_factory=EnsembleConfig)
+    trust_region: TrustRegionConfig = field(default_factory=TrustRegionConfig)
+
+    def __post_init__(self) -> None:
+        if not (1 <= self.batch <= 256):
+            raise ConfigError(f"--batch / method.batch must be in 1..256, got {self.batch}")
+        if self.acquisition not in ACQUISITIONS:
+            raise ConfigError(
+                f"method.acquisition must be one of {ACQUISITIONS}, got {self.acquisition!r}"
+            )
+        if not (0 <= self.kappa < math.inf):
+            raise ConfigError(f"method.kappa must be finite and >= 0, got {self.kappa}")
+        if self.starts < 1 or self.steps < 0:
+            raise ConfigError(
+                f"method.starts must be >= 1 and steps >= 0, got {self.starts}, {self.steps}"
+            )
+        if not (0 < self.search_lr <= 1):
+            raise ConfigError(f"method.search_lr must be in (0, 1], got {self.search_lr}")
+        if not (0 <= self.separation < 1):
+            raise ConfigError(f"method.separation must be in [0, 1), got {self.separation}")
+
+    @classmethod
+    def from_mapping(cls, options: Mapping[str, Any] | None) -> EnsembleOptions:
+        """From the flat ``[method]`` table (ConfigError names an unknown or bad key)."""
+        ens_names = {f.name for f in dataclasses.fields(EnsembleConfig)}
+        tr_names = {f"tr_{f.name}" for f in dataclasses.fields(TrustRegionConfig)}
+        own_names = {f.name for f in dataclasses.fields(cls)} - {"ensemble", "trust_region"}
+        opts = dict(options or {})
+        unknown = sorted(set(opts) - ens_names - tr_names - own_names)
+        if unknown:
+            known = sorted(own_names | ens_names | tr_names)
+            raise ConfigError(
+                f"unknown option(s) {', '.join('method.' + k for k in unknown)} of method "
+                f"'ensemble'; known: {', '.join(known)}"
+            )
+        ens = from_dict(EnsembleConfig, {k: v for k, v in opts.items() if k in ens_names}, "method")
+        tr_d = {k[3:]: v for k, v in opts.items() if k in tr_names}
+        tr = from_dict(TrustRegionConfig, tr_d, "method")
+        own = from_dict(cls, {k: v for k, v in opts.items() if k in own_names}, "method")
+        return dataclasses.replace(own, ensemble=ens, trust_region=tr)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The flat ``[method]`` form (every key, defaults included)."""
+        own = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+        own.pop("ensemble"), own.pop("trust_region")
+        tr = {f"tr_{k}": v for k, v in self.trust_region.to_dict().items()}
+        return {**own, **self.ensemble.to_dict(), **tr}
+
+
+class EnsembleMethod(Loop):
+    """The loop with the ensemble's batch proposals (see module docstring).
+
+    Parameters
+    ----------
+    problem, objective, config, store, evaluator, progress
+        As for :class:`sbo.Loop`: ``config`` gives the initial design, seed, iteration budget
+        (``max_iterations`` batches), stops, ``failure_policy`` (``"classifier"``, the default,
+        or ``"exclude"``: no feasibility model) and ``feasibility_weight``; its MLP, tuning and
+        search sections are not used.
+    options : EnsembleOptions, optional
+        The method's settings.
+    """
+
+    method = "ensemble"
+
+    def __init__(self, problem, objective=None, config=None, *, options=None, **kwargs) -> None:
+        self.options = options or EnsembleOptions()
+        self.q = self.options.batch
+        self.queries_per_iteration = self.q
+        self.query_prefix = ensemble_prefix(self.q)
+        super().__init__(problem, objective, config, **kwargs)
+        if self.config.failure_policy == "penalty":
+            raise ValueError("method 'ensemble' takes failure_policy classifier or exclude")
+
+    def iteration_of_key(self, key: str) -> int:
+        return int(key[len(self.query_prefix) :]) // self.q
+
+    def _batch_keys(self, b: int) -> list[str]:
+        return [self.query_key(b * self.q + j) for j in range(self.q)]
+
+    @property
+    def iterations_done(self) -> int:
+        """Iterations whose q queries have all been told (a partly told batch does not count)."""
+        b = 0
+        while all(k in self._records for k in self._batch_keys(b)):
+            b += 1
+        return b
+
+    def method_info(self) -> dict[str, Any]:
+        cfg = self.config
+        settings = {"seed": cfg.seed, "failure_policy": cfg.failure_policy}
+        settings["feasibility_weight"] = cfg.feasibility_weight
+        return {"name": self.method, "settings": {**self.options.to_dict(), **settings}}
+
+    # ------------------------------------------------------------------ decisions
+    def _data(self, b: int) -> list:
+        """Records the proposal of iteration ``b`` sees: initial data and iterations < b."""
+        return [r for r in self.records if is_initial_data(r.key) or r.iteration < b]
+
+    def trust_region_state(self, b: int) -> TrustRegionState:
+        """The trust region before iteration ``b`` (replayed from the told losses)."""
+        init = [self.loss(r) for r in self.records if is_initial_data(r.key)]
+        batches = [[self.loss(self._records[k]) for k in self._batch_keys(j)] for j in range(b)]
+        d, tr = len(self.bounds), self.options.trust_region
+        return replay(tr, d, self.q, min(init, default=math.inf), batches)
+
+    def next_tasks(self) -> tuple[list, str | None]:
+        b = self.iterations_done
+        keys = self._batch_keys(b)
+        if not any(k in self._records for k in keys):  # (a batch in flight is completed)
+            best, targets = self.best_record(), self.objective.targets
+            reason = stop_before(b, self.config, best, targets, self._tolerances, self._best_loss)
+            if reason is not None:
+                return [], reason
+        X, stats = self.propose_batch(b)
+        if X is None:
+            return [], no_proposal_reason(stats)
+        width = self.bounds[:, 1] - self.bounds[:, 0]
+        tasks = []
+        for key, x, st in zip(keys, X, stats, strict=True):
+            rec = self._records.get(key)
+            if rec is None:
+                self._put_meta(f"proposal/{key}", st)
+                tasks.append(Task(key=key, x=tuple(float(v) for v in x)))
+            elif not np.allclose(x, rec.inputs, rtol=1e-9, atol=1e-9 * width):
+                raise RuntimeError(
+                    f"stored {key} has other inputs than the ensemble proposes now: the store "
+                    "was written with another seed or configuration"
+                )
+        return tasks, None
+
+    def propose_batch(self, b: int) -> tuple[np.ndarray | None, list[dict[str, Any]]]:
+        """The q inputs of iteration ``b`` (physical units, (q, d)) and one stats dict each."""
+        t0 = time.perf_counter()
+        opts, cfg = self.options, self.config
+        data = self._data(b)
+        ok = [r for r in data if r.ok]
+        if len(ok) < 2:
+            return None, {"error": "fewer than 2 successful evaluations to train on"}
+        X = np.asarray([r.inputs for r in ok], dtype=float)
+        Y = np.asarray([r.outputs for r in ok], dtype=float)
+        ens = Ensemble(opts.ensemble, self.bounds).fit(X, Y, derive_seed(cfg.seed, b, "ensemble"))
+        feas = feasibility_model(data, cfg, b)
+        t_train = time.perf_counter() - t0
+        lo_b, width = self.bounds[:, 0], self.bounds[:, 1] - self.bounds[:, 0]
+        best = min(ok, key=self.loss)
+        center = (np.asarray(best.inputs) - lo_b) / width
+        tr = self.trust_region_state(b)
+        lo, hi = region(center, tr.length, opts.trust_region.enabled)
+        length = float(np.max(hi - lo))
+        n_sobol = max(opts.starts - 1, 0)
+        u0 = np.vstack([sobol(n_sobol, np.c_[lo, hi], derive_seed(cfg.seed, b, "starts")), center])
+        gen = np.random.default_rng(derive_seed(cfg.seed, b, "thompson"))
+        member = torch.from_numpy(gen.integers(opts.ensemble.members, size=len(u0)))
+        acq = Acquisition(opts.acquisition, opts.kappa)
+        lo_t, w_t = torch.from_numpy(lo_b), torch.from_numpy(width)
+
+        def value(u: torch.Tensor, m: torch.Tensor = member) -> torch.Tensor:
+            x = lo_t + u * w_t
+            v = acq(member_losses(ens, self.objective, x), self.loss(best), m[: len(u)])
+            if feas is not None:
+                v = v + cfg.feasibility_weight * feas.penalty(x)
+            return v
+
+        with torch_threads(opts.ensemble.threads):
+            u, vals = minimise(value, u0, lo, hi, opts.steps, opts.search_lr * length)
+        evaluated = (np.asarray([r.inputs for r in data], dtype=float) - lo_b) / width
+        groups = None
+        if opts.acquisition == "thompson":  # slot j follows member perm[j]
+            perm = gen.permutation(opts.ensemble.members)
+            groups = [member.numpy() == perm[j % len(perm)] for j in range(self.q)]
+        sep = opts.separation * length
+        picked = select_batch(u, vals, self.q, evaluated, sep, groups)
+        U = u[picked]
+        if len(picked) < self.q:  # too few distinct minima: the region's Sobol points
+            fill = sobol(64 * self.q, np.c_[lo, hi], derive_seed(cfg.seed, b, "fill"))
+            with torch.no_grad(), torch_threads(opts.ensemble.threads):
+                fvals = value(torch.from_numpy(fill), member[:0].new_zeros(len(fill))).numpy()
+            more = select_batch(fill, fvals, self.q - len(picked), np.vstack([evaluated, U]), 0.0)
+            U = np.vstack([U, fill[more]])
+        Xq = np.clip(lo_b + U * width, self.bounds[:, 0], self.bounds[:, 1])
+        return Xq, self._stats(ens, feas, Xq, tr, length, len(X), t_train, t0)
+
+    def _stats(self, ens, feas, Xq, tr, length, n_train, t_train, t0) -> list[dict[str, Any]]:
+        with torch.no_grad(), torch_threads(self.options.ensemble.threads):
+            losses = member_losses(ens, self.objective, torch.from_numpy(Xq)).numpy()
+        p_ok = feas.probability(Xq) if feas is not None else np.ones(len(Xq))
+        total = time.perf_counter() - t0
+        return [
+            {
+                "predicted_loss": float(losses[:, j].mean()),
+                "predicted_spread": float(losses[:, j].std()),
+                "p_ok": float(p_ok[j]),
+                "tr_length": float(length),
+                "tr": tr.to_dict(),
+                "n_train": n_train,
+                "train_s": t_train / self.q,
+                "search_s": (total - t_train) / self.q,
+            }
+            for j in range(len(Xq))
+        ]
+
+    # ------------------------------------------------------------------ result
+    def history(self) -> tuple[IterationStats, ...]:
+        """One :class:`IterationStats` per told query (key order; iteration = query // q)."""
+        init = [self.loss(r) for r in self.records if is_initial_data(r.key)]
+        best, out = min(init, default=math.inf), []
+        for rec in self.records:
+            if is_initial_data(rec.key):
+                continue
+            best = min(best, self.loss(rec))
+            st = self._get_meta(f"proposal/{rec.key}") or {}
+            out.append(
+                IterationStats(
+                    iteration=rec.iteration,
+                    key=rec.key,
+                    loss=self.loss(rec),
+                    best_loss=best,
+                    predicted_loss=float(st.get("predicted_loss", math.inf)),
+                    val_mae=(),
+                    train_s=float(st.get("train_s", 0.0)),
+                    search_s=float(st.get("search_s", 0.0)),
+                    simulate_s=rec.wall_s,
+                    status=rec.status,
+                )
+            )
+        return tuple(out)
+
+    def result(self) -> Result:
+        res = super().result()
+        b = self.iterations_done
+        queries = [r for r in self.records if not is_initial_data(r.key)]
+        extra = {
+            "failure_handling": self.config.failure_policy,
+            "initial_best_loss": res.extra.get("initial_best_loss"),
+            "batch": self.q,
+            "trust_region": self.trust_region_state(b).to_dict(),
+            "feasible_share": sum(r.ok for r in queries) / len(queries) if queries else None,
+        }
+        return dataclasses.replace(res, hyper={}, extra=extra)
