@@ -252,7 +252,12 @@ def stop_sentence(result: Result, context: ReportContext) -> str:
     """Why the run stopped, in words with the numbers (every ``stop_reason`` of the loop)."""
     code = result.stop_reason
     it = result.iterations
-    after = "after the initial design" if it == 0 else f"after {it} iteration{'s' * (it != 1)}"
+    if it > 0:
+        after = f"after {it} iteration{'s' * (it != 1)}"
+    elif result.n_evaluations < result.n_initial + 1:  # the nominal and the design not all done
+        after = "during the initial design"
+    else:
+        after = "after the initial design"
     best = result.best
     loss = f"best loss {fmt(best.loss)}" if best is not None else "no successful evaluation"
     budget = f" of at most {context.max_iterations}" if context.max_iterations is not None else ""

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import base64
 import csv
+import dataclasses
 import json
 import math
 import re
@@ -170,6 +171,25 @@ def test_live_refresh_during_the_run(tmp_path, monkeypatch):
     )
 
 
+def test_interrupt_writes_a_final_page_marked_interrupted(tmp_path, monkeypatch):
+    calls = []
+    real = Quadratic.evaluate
+
+    def evaluate(self, x):
+        calls.append(1)
+        if len(calls) == 10:
+            raise KeyboardInterrupt
+        return real(self, x)
+
+    monkeypatch.setattr(Quadratic, "evaluate", evaluate)
+    out = tmp_path / "intr"
+    assert main([*FAST, "--out", str(out)]) == 130
+    page = (out / "report.html").read_text()
+    assert "http-equiv" not in page and "Stopped." in page
+    assert "Interrupted during the initial design (9 evaluations stored" in page
+    assert not (out / "results.json").exists()  # as before: results.json only for a full run
+
+
 def test_baseline_method_has_no_surrogate(tmp_path):
     out = tmp_path / "sobol"
     assert main([*FAST, "--method", "sobol", "--out", str(out)]) == 0
@@ -259,6 +279,8 @@ def test_other_reason_sentences():
         "Running: 3 of at most 30 iterations done, 60 evaluations, best loss 0.15"
     )
     assert "continue with --resume" in stop_sentence(result("interrupted"), CTX)
+    early = dataclasses.replace(result("interrupted", iterations=0), n_evaluations=20)
+    assert stop_sentence(early, CTX).startswith("Interrupted during the initial design (20 ")
     assert "with reason 'budget: 100 s'" in stop_sentence(result("budget: 100 s"), CTX)
 
 
