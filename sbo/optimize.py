@@ -168,13 +168,16 @@ def _live_report(plan: RunPlan, problem: Any, loop_cfg: Any) -> Any:
     from sbo.report_text import ReportContext
 
     method = "" if plan.run.method == "surrogate" else f" (method {plan.run.method})"
-    note = ""
+    note, flight_targets = "", {}
     if plan.robust is not None:
+        from sbo.landing import LANDING_TARGETS
+
         note = (
             "The trajectories are still-air flights of the nominal and optimised i-loads; the "
             "robust objective's dispersed flights are in `flights.csv`."
         )
-    context = ReportContext.of(problem, loop_cfg, note=note)
+        flight_targets = LANDING_TARGETS
+    context = ReportContext.of(problem, loop_cfg, note=note, flight_targets=flight_targets)
     title = f"SBO run: {plan.run.problem}{method}"
     return LiveReport(plan.out_dir, title, context, trajectory_source(problem))
 

@@ -140,12 +140,12 @@ def plot_best_loss(result: Result, out_dir: Path, cache: dict | None = None) -> 
     return png_path, csv_path
 
 
-def _touchdown_lines(trajectories: Mapping[str, Any], result: Result) -> list[str]:
+def _touchdown_lines(trajectories: Mapping[str, Any], targets: Mapping[str, float]) -> list[str]:
     """Markdown table: each flown case's status and touchdown outputs against the targets."""
-    names = list(result.targets)
+    names = list(next(iter(trajectories.values())).outputs)
     head = [f"{n} ({unit_of(n)})" if unit_of(n) else n for n in names]
     lines = ["| flight | status | " + " | ".join(head) + " |", "|---|---|" + "---:|" * len(names)]
-    lines.append("| target | | " + " | ".join(_fmt(result.targets[n]) for n in names) + " |")
+    lines.append("| target | | " + " | ".join(_fmt(targets.get(n)) for n in names) + " |")
     for case, t in trajectories.items():
         cells = " | ".join(_fmt(t.outputs.get(n)) for n in names)
         lines.append(f"| {case} | {t.status} | {cells} |")
@@ -157,7 +157,8 @@ def _trajectory_section(
 ) -> list[str]:
     if not trajectories:
         return []
-    png, _ = plot_trajectories(trajectories, out, cache, result.targets)
+    targets = {**context.flight_targets, **result.targets}
+    png, _ = plot_trajectories(trajectories, out, cache, targets)
     return [
         "## Trajectories: nominal and optimised",
         "",
@@ -167,7 +168,7 @@ def _trajectory_section(
         "",
         f"![trajectories]({png.name})",
         "",
-        *_touchdown_lines(trajectories, result),
+        *_touchdown_lines(trajectories, targets),
         "",
         "Numbers: `trajectories.csv` (case, source alip/twin, x, t, h, KEAS, sink rate, "
         "speedbrake).",

@@ -80,6 +80,9 @@ class ReportContext:
         Fraction of the box width within which an input counts as at a bound.
     note : str
         One line on where the trajectories come from (e.g. still air for a robust run).
+    flight_targets : dict of str to float
+        Targets of the trajectories' touchdown outputs when the objective's outputs are others
+        (e.g. a robust run's statistics), physical units.
     """
 
     bounds: dict[str, tuple[float, float]] = field(default_factory=dict)
@@ -90,6 +93,7 @@ class ReportContext:
     repeat_tol: float = 0.0
     at_bound: float = AT_BOUND_FRACTION
     note: str = ""
+    flight_targets: dict[str, float] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         for name, (lo, hi) in self.bounds.items():
@@ -99,13 +103,16 @@ class ReportContext:
             raise ValueError(f"ReportContext.at_bound must be in [0, 0.5), got {self.at_bound}")
 
     @classmethod
-    def of(cls, problem: Any, config: Any = None, note: str = "") -> ReportContext:
+    def of(
+        cls, problem: Any, config: Any = None, note: str = "", flight_targets=None
+    ) -> ReportContext:
         """The context of ``problem`` (its ``input_names`` and ``bounds``) and a ``LoopConfig``."""
         names = tuple(problem.input_names)
         b = np.asarray(problem.bounds, dtype=float)
         bounds = {n: (float(lo), float(hi)) for n, (lo, hi) in zip(names, b, strict=True)}
+        extra = {"note": note, "flight_targets": dict(flight_targets or {})}
         if config is None:
-            return cls(bounds=bounds, note=note)
+            return cls(bounds=bounds, **extra)
         stop = config.stop
         return cls(
             bounds=bounds,
@@ -114,7 +121,7 @@ class ReportContext:
             patience=stop.patience,
             min_improvement=stop.min_improvement,
             repeat_tol=stop.repeat_tol,
-            note=note,
+            **extra,
         )
 
 
@@ -191,7 +198,8 @@ def accuracy_lines(result: Result, context: ReportContext) -> list[str]:
     names = list(result.targets) or [f"output {j}" for j in range(len(history[0].val_mae))]
     lines = [
         f"Mean absolute error of the surrogate on its held-out validation points, physical units, "
-        f"over {len(history)} iterations (a fresh network is trained every iteration):",
+        f"over {len(history)} iteration{'s' * (len(history) != 1)} (a fresh network is trained "
+        "every iteration):",
         "",
         "| output | unit | first | best | last | last / goal tolerance | trend |",
         "|---|---|---:|---:|---:|---:|---|",

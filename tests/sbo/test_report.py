@@ -500,3 +500,47 @@ def test_infeasible_trajectory_is_reported_not_raised(monkeypatch):
     traj = problem.trajectory(problem.nominal)
     assert (traj.status, traj.reference, traj.flight) == ("infeasible", {}, {})
     assert "no_junction" in traj.reason and all(math.isnan(v) for v in traj.outputs.values())
+
+
+def fake_trajectory(sink: float, shift: float = 0.0):
+    """A Trajectory-like record with short synthetic series (no ALIP or twin needed)."""
+    from types import SimpleNamespace
+
+    x = np.linspace(-30000.0, 2500.0 + shift, 50)
+    h = np.maximum(0.0, -x * 0.3 + 750.0)
+    series = {
+        "x_ft": x,
+        "t_s": np.linspace(0.0, 70.0, 50),
+        "h_ft": h,
+        "keas": np.linspace(300.0, 195.0, 50),
+        "sink_fps": np.linspace(150.0, sink, 50),
+        "speedbrake_deg": np.full(50, 20.0),
+    }
+    outputs = {"sink_rate_fps": sink, "horizontal_velocity_kt": 195.5, "downrange_ft": 2500 + shift}
+    return SimpleNamespace(status="ok", reason="", outputs=outputs, reference=series, flight=series)
+
+
+def test_trajectory_section_of_a_robust_run_uses_the_flight_targets(tmp_path):
+    """A robust run's objective has other outputs than a flight: the touchdown table takes the
+    flights' own outputs and their targets (ReportContext.flight_targets)."""
+    best = point({"a": 1.0}, {"robust_loss": 0.7}, 0.7)
+    res = dataclasses.replace(result(best=best), targets={"robust_loss": 0.0})
+    ctx = ReportContext(flight_targets=TARGETS, note="Still-air flights.")
+    trajs = {"nominal": fake_trajectory(3.5), "optimised": fake_trajectory(2.1, 200.0)}
+    text = write_report(res, tmp_path, context=ctx, trajectories=trajs).read_text()
+    rows = {r[0]: r[2:] for r in md_table(text, "flight | status")}
+    assert rows["target"] == ["2", "195", "2500"]
+    assert rows["optimised"] == ["2.1", "195.5", "2700"]
+    assert "Still-air flights." in text
+    with open(tmp_path / "trajectories.csv") as fh:
+        data = list(csv.DictReader(fh))
+    assert len(data) == 4 * 50  # two cases x (alip, twin)
+    assert {(r["case"], r["source"]) for r in data} == {
+        (c, s) for c in ("nominal", "optimised") for s in ("alip", "twin")
+    }
+    assert (tmp_path / "trajectories.png").read_bytes().startswith(PNG_MAGIC)
+    cache: dict = {}
+    write_report(res, tmp_path, context=ctx, trajectories=trajs, cache=cache)
+    stamp = (tmp_path / "trajectories.png").stat().st_mtime_ns
+    write_report(res, tmp_path, context=ctx, trajectories=trajs, cache=cache)
+    assert (tmp_path / "trajectories.png").stat().st_mtime_ns == stamp  # unchanged: not redrawn
