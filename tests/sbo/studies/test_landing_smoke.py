@@ -51,3 +51,25 @@ def test_table1_and_feasible_share_on_the_twin(tmp_path):
     assert t1["data"]["reused_flights"] == 16  # the initial design came from the shared data
     for name in ("data", "table1"):
         assert (tmp_path / "out" / f"{name}.png").stat().st_size > 5000
+
+
+@pytest.mark.slow
+def test_every_analysis_smoke_on_the_twin(tmp_path):
+    """``scripts/studies.py --smoke`` on the real landing problem: every figure and table."""
+    import importlib.util
+    from pathlib import Path
+
+    from sbo.studies import ANALYSES
+
+    script = Path(__file__).resolve().parents[3] / "scripts" / "studies.py"
+    spec = importlib.util.spec_from_file_location("studies_script", script)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    out = tmp_path / "out"
+    argv = ["--smoke", "--quiet", "--out", str(out), "--store", str(tmp_path / "s.sqlite")]
+    assert mod.main(argv) == 0
+    for name in ANALYSES:
+        assert (out / f"{name}.png").exists() and (out / f"{name}.json").exists(), name
+    t2 = {r["row"]: r for r in json.loads((out / "table2.json").read_text())["data"]["rows"]}
+    assert t2["new (warm start, points)"]["loss"] <= t2["previous"]["loss"] + 1e-12
+    assert "Agreement with the paper" in (out / "studies.md").read_text()
