@@ -271,6 +271,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         )
         return 1
     finally:
+        live.close()
         evaluator.close()
     red = result.reduction
     red_s = f", {100 * red:.1f} % below nominal" if red is not None else ""

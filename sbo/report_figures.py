@@ -167,7 +167,9 @@ def plot_trajectories(
     return png, csv_path
 
 
-def plot_inputs(rows: Sequence[InputRow], at_bound: float, out_dir: Path, cache=None):
+def plot_inputs(
+    rows: Sequence[InputRow], at_bound: float, out_dir: Path, cache: dict | None = None
+) -> tuple[Path, Path]:
     """``inputs.png`` + ``inputs.csv``: nominal and optimised inputs on [0, 1] of their box.
 
     Inputs within ``at_bound`` (fraction of the box width) of a bound are drawn in red.
@@ -208,7 +210,7 @@ def plot_accuracy(
     out_dir: Path,
     cache: dict | None = None,
     tolerances: Mapping[str, float] | None = None,
-):
+) -> tuple[Path, Path] | None:
     """``accuracy.png`` + ``accuracy.csv``: held-out MAE per output (physical units) per iteration.
 
     The goal tolerance of an output (``tolerances``) is drawn as a dashed line. Returns None when

@@ -88,6 +88,8 @@ class RefreshingEvaluator:
         self.inner.close()
 
     def __getattr__(self, name: str) -> Any:
+        if name == "inner":  # not set yet (e.g. while unpickling): no recursion
+            raise AttributeError(name)
         return getattr(self.inner, name)
 
 
@@ -139,6 +141,7 @@ class LiveReport:
         self._cond = threading.Condition()
         self._job: tuple[Result, dict[str, Any]] | None = None
         self._busy = False
+        self._closed = False
         self._thread: threading.Thread | None = None
         #: trajectories flown and their wall time, s
         self.n_flown, self.fly_s = 0, 0.0
@@ -251,15 +254,17 @@ class LiveReport:
         with self._cond:
             self._job = (result, trajectories)  # a page not drawn yet is replaced: latest wins
             self._cond.notify_all()
-        if self._thread is None:
+        if self._thread is None and not self._closed:
             self._thread = threading.Thread(target=self._drain, name="sbo-report", daemon=True)
             self._thread.start()
 
     def _drain(self) -> None:
         while True:
             with self._cond:
-                while self._job is None:
+                while self._job is None and not self._closed:
                     self._cond.wait()
+                if self._job is None:  # closed and nothing left to draw
+                    return
                 (result, trajectories), self._job = self._job, None
                 self._busy = True
             try:
@@ -267,9 +272,16 @@ class LiveReport:
             except Exception as exc:  # noqa: BLE001 - reported, the run goes on
                 self._warn(exc)
             finally:
+                del result, trajectories
                 with self._cond:
                     self._busy = False
                     self._cond.notify_all()
+
+    def close(self) -> None:
+        """Let the background thread end once it has drawn what it was handed (idempotent)."""
+        with self._cond:
+            self._closed = True
+            self._cond.notify_all()
 
     def wait(self, timeout_s: float | None = None) -> bool:
         """Wait until the background thread has drawn every page handed to it; False on timeout."""

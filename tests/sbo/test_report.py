@@ -11,6 +11,7 @@ import dataclasses
 import json
 import math
 import re
+import threading
 import time
 
 import numpy as np
@@ -400,6 +401,16 @@ def test_background_drawing_keeps_the_run_going(tmp_path, monkeypatch):
     assert [it for it, _ in drawn] == sorted(it for it, _ in drawn)
     assert "http-equiv" not in (tmp_path / "report.html").read_text()
     assert live.wait(0.1) is True
+    live.close()
+    live._thread.join(5.0)
+    assert not live._thread.is_alive()  # no drawing thread outlives its report
+
+
+def test_no_drawing_thread_outlives_a_run(tmp_path):
+    assert main([*FAST, "--out", str(tmp_path / "o")]) == 0
+    for t in [t for t in threading.enumerate() if t.name == "sbo-report"]:
+        t.join(5.0)
+    assert not [t for t in threading.enumerate() if t.name == "sbo-report"]
 
 
 def test_refreshing_evaluator_calls_back_after_each_told_result():
