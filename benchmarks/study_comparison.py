@@ -16,6 +16,11 @@ Protocols (issue 10):
   points: 28 for d = 13), then ``--scratch-budget`` (100) queries; levels are counted in
   **total simulations** (design + queries; a level the design already reaches costs the design).
 
+The budget counts queries: a batch method (``ensemble-q4``: ``--method ensemble --batch 4``, see
+:data:`VARIANTS`) runs budget / q iterations of q queries. Each method's start time is kept in the
+store's metadata (``study/start_utc``) so that ``benchmarks/plot_wallclock.py`` can plot the best
+loss against wall-clock time from the stored records' times.
+
 Writes ``--json`` (default docs/results/comparison.json)::
 
     {"protocols": {"paper": {"problem", "budget", "seeds", "levels", "methods": {name: {
@@ -55,7 +60,9 @@ from sbo.methods import METHODS, make_method
 from sbo.store import Store, fingerprint_of
 
 ROOT = Path(__file__).resolve().parents[1]
-DEFAULT_METHODS = [m for m in METHODS if m != "botorch-exclude"]
+#: study names that are a method with options: name -> (method, options)
+VARIANTS: dict[str, tuple[str, dict[str, Any]]] = {"ensemble-q4": ("ensemble", {"batch": 4})}
+DEFAULT_METHODS = [m for m in METHODS if m != "botorch-exclude"] + list(VARIANTS)
 LANDING_LEVELS = (0.3, 0.15, 0.1, 0.05)
 FAST_ACQ = {"num_restarts": 2, "raw_samples": 64, "maxiter": 30}
 
@@ -82,7 +89,7 @@ CMAES_SIGMA0 = {"paper": 0.05, "scratch": 0.2}
 
 
 def method_options(name: str, args: argparse.Namespace, protocol: str) -> dict[str, Any]:
-    opts: dict[str, Any] = {}
+    opts: dict[str, Any] = dict(VARIANTS[name][1]) if name in VARIANTS else {}
     if name == "cmaes-resample":
         opts["sigma0"] = CMAES_SIGMA0[protocol]
     if args.fast_acq and name.startswith("botorch"):
@@ -121,17 +128,23 @@ def run_seed(problem, pname, protocol, n_initial, budget, seed, args, evaluator,
     out: dict[str, Any] = {"seed": seed, "methods": {}}
     with Store(path, run_id=f"seed{seed}", fingerprint=fp) as store:
         walls = store.get_meta("study/wall_s", {}) or {}
+        starts = store.get_meta("study/start_utc", {}) or {}
         for name in args.methods:
-            cfg = loop_config(args, n_initial, budget, seed)
             opts = method_options(name, args, protocol)
+            q = int(opts.get("batch", 1))  # the budget counts queries
+            cfg = loop_config(args, n_initial, budget // q, seed)
             method = make_method(
-                name, problem, objective, cfg, options=opts, store=store, evaluator=evaluator
-            )
-            n0, t0 = len(store), time.perf_counter()
+                VARIANTS.get(name, (name,))[0], problem, objective, cfg, options=opts,
+                store=store, evaluator=evaluator,
+            )  # fmt: skip
+            n0, t0, t0_utc = len(store), time.perf_counter(), time.time()
             res = method.run()
             if len(store) > n0 or name not in walls:  # a pure replay keeps the stored time
                 walls[name] = walls.get(name, 0.0) + time.perf_counter() - t0
                 store.put_meta("study/wall_s", walls)
+            if len(store) > n0 and name not in starts:  # (a resumed method keeps its start)
+                starts[name] = t0_utc
+                store.put_meta("study/start_utc", starts)
             init = [r for r in method.records if is_initial_data(r.key)]
             queries = [r for r in method.records if not is_initial_data(r.key)]
             init_best = min((method.loss(r) for r in init), default=math.inf)
@@ -219,7 +232,8 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     a("--protocols", default="paper,scratch")
     a("--seeds", type=int, default=10)
     a("--analytic-seeds", type=int, default=None, help="seeds of the non-landing problems")
-    a("--methods", default=",".join(DEFAULT_METHODS), help="comma list of " + ",".join(METHODS))
+    known = [*METHODS, *VARIANTS]
+    a("--methods", default=",".join(DEFAULT_METHODS), help="comma list of " + ",".join(known))
     a("--paper-initial", type=int, default=400)
     a("--paper-budget", type=int, default=30)
     a("--scratch-budget", type=int, default=100)
@@ -235,7 +249,7 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     args.problems = [s for s in args.problems.split(",") if s]
     args.protocols = [s for s in args.protocols.split(",") if s]
     args.methods = [s for s in args.methods.split(",") if s]
-    bad = sorted(set(args.methods) - set(METHODS)) + sorted(
+    bad = sorted(set(args.methods) - set(known)) + sorted(
         set(args.protocols) - {"paper", "scratch"}
     )
     if bad:

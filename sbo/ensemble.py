@@ -27,7 +27,10 @@ import torch
 from sbo.config import ConfigError
 from sbo.surrogate import torch_threads
 
-__all__ = ["Ensemble", "EnsembleConfig", "EnsembleFit"]
+__all__ = ["FEATURES", "Ensemble", "EnsembleConfig", "EnsembleFit"]
+
+#: Input features of the networks: the scaled inputs z in [-1, 1], or z and z**2.
+FEATURES: tuple[str, ...] = ("linear", "quadratic")
 
 
 def _check(name: str, value: float, lo: float, hi: float) -> None:
@@ -69,8 +72,11 @@ class EnsembleConfig:
     weight_decay: float = 1e-4
     bootstrap: bool = True
     threads: int = 1
+    features: str = "linear"
 
     def __post_init__(self) -> None:
+        if self.features not in FEATURES:
+            raise ConfigError(f"method.features must be one of {FEATURES}, got {self.features!r}")
         _check("members", self.members, 2, 64)
         _check("width", self.width, 1, 1024)
         _check("n_layers", self.n_layers, 1, 6)
@@ -147,7 +153,8 @@ class Ensemble:
     def _z(self, x: torch.Tensor) -> torch.Tensor:
         lo = torch.as_tensor(self.bounds[:, 0], dtype=x.dtype)
         width = torch.as_tensor(self.bounds[:, 1] - self.bounds[:, 0], dtype=x.dtype)
-        return 2.0 * (x - lo) / width - 1.0
+        z = 2.0 * (x - lo) / width - 1.0
+        return torch.cat([z, z * z], dim=-1) if self.config.features == "quadratic" else z
 
     # --------------------------------------------------------------- training
     def fit(self, X: np.ndarray, Y: np.ndarray, seed: int) -> Ensemble:
@@ -179,8 +186,9 @@ class Ensemble:
         weight = torch.from_numpy(counts / counts.sum(axis=1, keepdims=True))[:, :, None]
         with torch_threads(cfg.threads):
             gen = torch.Generator().manual_seed(int(rng.integers(2**62)))
-            self._init(X.shape[1], Y.shape[1], gen)
-            z = self._z(torch.from_numpy(X)).expand(K, N, X.shape[1])
+            z0 = self._z(torch.from_numpy(X))
+            self._init(z0.shape[1], Y.shape[1], gen)
+            z = z0.expand(K, N, z0.shape[1])
             y = torch.from_numpy((Y - self._y_mean) / self._y_std)
             params = [p for layer in self.layers for p in layer]
             opt = torch.optim.Adam(params, lr=cfg.lr, weight_decay=cfg.weight_decay)
