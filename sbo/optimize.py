@@ -216,10 +216,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         except BaseException:
             evaluator.close()
             raise
-    except ConfigError as exc:
-        print(f"{prog}: error: {exc}", file=sys.stderr)
-        return 2
-    except OSError as exc:
+    except (ConfigError, OSError) as exc:
         print(f"{prog}: error: {exc}", file=sys.stderr)
         return 2
 
