@@ -8,8 +8,9 @@ stacked weights of shape (K, fan_in, fan_out) and applies them with one batched 
 per member), which is what makes their disagreement a measure of epistemic uncertainty: they agree
 where there is data and drift apart away from it.
 
-Inputs are mapped to [-1, 1] by the problem's box (not by the data, so an input means the same
-for every fit); outputs are standardised by the training data. Training is full-batch Adam on the
+Inputs are mapped to z in [-1, 1] by the problem's box (not by the data, so an input means the
+same for every fit) and, by default, fed as (z, z**2); outputs are standardised by the training
+data. Training is full-batch Adam on the
 mean squared error for a fixed number of epochs (no validation split: every point trains). A fit
 is deterministic for a given seed and thread count (the torch thread count is set for the fit and
 restored afterwards).
@@ -60,19 +61,23 @@ class EnsembleConfig:
         Resample the training points per member (multinomial counts as loss weights).
     threads : int
         torch threads during training and prediction calls made through :meth:`Ensemble.fit`.
+    features : str
+        Network inputs (:data:`FEATURES`): ``"quadratic"`` feeds the scaled inputs and their
+        squares (a response-surface bias: a bowl or a ridge extrapolates as one), ``"linear"``
+        the scaled inputs only.
 
     The defaults are the measured choice of docs/ensemble.md ("Defaults").
     """
 
     members: int = 8
-    width: int = 64
+    width: int = 32
     n_layers: int = 2
-    epochs: int = 300
+    epochs: int = 200
     lr: float = 1e-2
     weight_decay: float = 1e-4
     bootstrap: bool = True
     threads: int = 1
-    features: str = "linear"
+    features: str = "quadratic"
 
     def __post_init__(self) -> None:
         if self.features not in FEATURES:

@@ -13,7 +13,7 @@ iteration (a batch of q queries):
 * after ``fail_tol`` consecutive failures it halves; TuRBO's ``fail_tol = ceil(max(4 / q, d / q))``
   is the default (``fail_tol = 0``);
 * when it falls below ``length_min`` (TuRBO: 0.5**7) the region restarts at ``length_init``
-  (TuRBO: 0.8) with both counts reset. TuRBO restarts with a fresh design; here the data is kept,
+  (TuRBO: 0.8; here 0.4, measured in docs/ensemble.md) with both counts reset. TuRBO restarts with a fresh design; here the data is kept,
   and the centre stays the best point, so a restart widens the search around it again.
 
 The state is a pure function of the told history (:func:`replay`: the initial data's best loss
@@ -43,7 +43,8 @@ __all__ = [
 
 @dataclass(frozen=True)
 class TrustRegionConfig:
-    """The trust region's constants (TuRBO's defaults; ``[method]`` keys ``tr_<name>``).
+    """The trust region's constants (TuRBO's, but ``length_init`` 0.4 instead of 0.8: measured in
+    docs/ensemble.md; ``[method]`` keys ``tr_<name>``).
 
     Attributes
     ----------
@@ -60,7 +61,7 @@ class TrustRegionConfig:
     """
 
     enabled: bool = True
-    length_init: float = 0.8
+    length_init: float = 0.4
     length_min: float = 0.5**7
     length_max: float = 1.6
     success_tol: int = 3

@@ -70,6 +70,9 @@ class EnsembleOptions:
     separation : float
         Minimum distance of a batch point to the others and to the evaluated points, as a
         fraction of the trust region's length (max-norm, unit coordinates).
+    global_every : int
+        Every ``global_every``-th iteration (b % k == k - 1) searches the whole box instead of
+        the trust region (0: never).
     ensemble : EnsembleConfig
         The model (keys ``members``, ``width``, ``n_layers``, ``epochs``, ``lr``,
         ``weight_decay``, ``bootstrap``, ``threads``).
@@ -84,6 +87,7 @@ class EnsembleOptions:
     steps: int = 100
     search_lr: float = 0.05
     separation: float = 0.05
+    global_every: int = 0
     ensemble: EnsembleConfig = field(default_factory=EnsembleConfig)
     trust_region: TrustRegionConfig = field(default_factory=TrustRegionConfig)
 
@@ -102,6 +106,8 @@ class EnsembleOptions:
             )
         if not (0 < self.search_lr <= 1):
             raise ConfigError(f"method.search_lr must be in (0, 1], got {self.search_lr}")
+        if self.global_every < 0:
+            raise ConfigError(f"method.global_every must be >= 0, got {self.global_every}")
         if not (0 <= self.separation < 1):
             raise ConfigError(f"method.separation must be in [0, 1), got {self.separation}")
 
@@ -232,7 +238,9 @@ class EnsembleMethod(Loop):
         best = min(ok, key=self.loss)
         center = (np.asarray(best.inputs) - lo_b) / width
         tr = self.trust_region_state(b)
-        lo, hi = region(center, tr.length, opts.trust_region.enabled)
+        k = opts.global_every
+        in_region = opts.trust_region.enabled and not (k and b % k == k - 1)
+        lo, hi = region(center, tr.length, in_region)
         length = float(np.max(hi - lo))
         n_sobol = max(opts.starts - 1, 0)
         u0 = np.vstack([sobol(n_sobol, np.c_[lo, hi], derive_seed(cfg.seed, b, "starts")), center])

@@ -50,7 +50,10 @@ def test_fits_the_training_data():
 def test_one_stacked_model_of_k_members_with_consistent_outputs():
     p, X, Y = branin_data(16)
     ens = Ensemble(SMALL, p.bounds).fit(X, Y, seed=0)
-    assert [tuple(w.shape) for w, _ in ens.layers] == [(6, 2, 32), (6, 32, 32), (6, 32, 1)]
+    # inputs z and z**2 (default features): 2 * d = 4 network inputs
+    assert [tuple(w.shape) for w, _ in ens.layers] == [(6, 4, 32), (6, 32, 32), (6, 32, 1)]
+    lin = Ensemble(EnsembleConfig(members=6, width=32, epochs=5, features="linear"), p.bounds)
+    assert tuple(lin.fit(X, Y, seed=0).layers[0][0].shape) == (6, 2, 32)
     members = ens.predict_members(X[:5])
     assert members.shape == (6, 5, 1)
     mean, std = ens.predict(X[:5])

@@ -20,10 +20,11 @@ from sbo.trust_region import (
 )
 
 CFG = TrustRegionConfig()
+TURBO = TrustRegionConfig(length_init=0.8)
 
 
-def test_turbo_defaults():
-    assert (CFG.length_init, CFG.length_min, CFG.length_max) == (0.8, 0.5**7, 1.6)
+def test_turbo_defaults_but_a_smaller_initial_length():
+    assert (CFG.length_init, CFG.length_min, CFG.length_max) == (0.4, 0.5**7, 1.6)
     assert (CFG.success_tol, CFG.improvement) == (3, 1e-3)
 
 
@@ -36,33 +37,33 @@ def test_fail_tolerance_is_ceil_max_4_over_q_d_over_q(d, q, tol):
 
 
 def test_length_doubles_after_success_tol_successes_and_is_capped():
-    s = start(CFG, 10.0)
+    s = start(TURBO, 10.0)
     losses = [9.0, 8.0, 7.0]  # each improves by more than 1e-3 relative
     for i, v in enumerate(losses):
-        s = update(s, [v], CFG, fail_tol=5)
+        s = update(s, [v], TURBO, fail_tol=5)
         assert s.successes == (i + 1) % 3
     assert s.length == pytest.approx(1.6) and s.best == 7.0
     for v in (6.0, 5.0, 4.0):
-        s = update(s, [v], CFG, fail_tol=5)
+        s = update(s, [v], TURBO, fail_tol=5)
     assert s.length == pytest.approx(1.6)  # capped at length_max
 
 
 def test_length_halves_after_fail_tol_failures():
-    s = start(CFG, 1.0)
+    s = start(TURBO, 1.0)
     for i in range(4):
-        s = update(s, [1.0 - 1e-4], CFG, fail_tol=4)  # below the relative margin: a failure
+        s = update(s, [1.0 - 1e-4], TURBO, fail_tol=4)  # below the relative margin: a failure
         assert s.length == (0.4 if i == 3 else 0.8)
     assert s.failures == 0 and s.best == pytest.approx(1.0 - 1e-4)
 
 
 def test_a_success_resets_the_failure_count_and_vice_versa():
-    s = start(CFG, 1.0)
-    s = update(s, [2.0], CFG, fail_tol=3)
-    s = update(s, [math.inf], CFG, fail_tol=3)  # a failed evaluation is a failure
+    s = start(TURBO, 1.0)
+    s = update(s, [2.0], TURBO, fail_tol=3)
+    s = update(s, [math.inf], TURBO, fail_tol=3)  # a failed evaluation is a failure
     assert (s.successes, s.failures) == (0, 2)
-    s = update(s, [0.5], CFG, fail_tol=3)
+    s = update(s, [0.5], TURBO, fail_tol=3)
     assert (s.successes, s.failures, s.length) == (1, 0, 0.8)
-    s = update(s, [0.5], CFG, fail_tol=3)
+    s = update(s, [0.5], TURBO, fail_tol=3)
     assert (s.successes, s.failures) == (0, 1)
 
 
