@@ -14,8 +14,9 @@ method                   what
 =======================  =====================================================================
 ``surrogate``            the product's loop: MLP surrogate + gradient search, failure policy
                          ``[loop] failure_policy`` (default: feasibility classifier)
-``ensemble``             K-member MLP ensemble, LCB on the objective, TuRBO trust region,
-                         ``--batch q`` queries per iteration (:mod:`sbo.methods.ensemble`)
+``ensemble``             K-member MLP ensemble, Thompson sampling (or LCB) on the objective,
+                         TuRBO trust region, ``--batch q`` queries per iteration
+                         (:mod:`sbo.methods.ensemble`, docs/ensemble.md)
 ``sobol``                quasi-random search continuing the initial design's Sobol sequence
 ``botorch``              GP on log loss + LogEI, failures get the worst loss (the old baseline)
 ``botorch-exclude``      the same GP with failures left out (the old ``--gp-failure-policy``)
@@ -78,7 +79,7 @@ def _cls(name: str) -> Callable[..., Any]:
 #: Method names and one line on each (``--method``).
 METHODS: dict[str, str] = {
     "surrogate": "MLP surrogate + gradient search (the product's loop)",
-    "ensemble": "MLP ensemble + LCB + trust region, --batch q queries per iteration",
+    "ensemble": "MLP ensemble + Thompson/LCB + trust region, --batch q queries per iteration",
     "sobol": "quasi-random search (continues the initial Sobol sequence)",
     "botorch": "BoTorch GP + LogEI, failures get the worst loss",
     "botorch-exclude": "BoTorch GP + LogEI, failures left out",

@@ -9,12 +9,14 @@ query ``j`` belongs to iteration ``j // q``):
    ``"classifier"``) on all of them;
 2. replay the trust region (:mod:`sbo.trust_region`) over the losses of iterations ``< b`` and
    centre it on the best point;
-3. minimise the acquisition (:mod:`sbo.acquisition`; default LCB ``mean - kappa * std`` of the
-   members' losses) plus ``feasibility_weight * -log p(ok | x)`` from ``starts`` points (Sobol in
-   the region and the best point) by projected Adam inside the region;
-4. pick q local minima greedily, at least ``separation * length`` (max-norm, unit coordinates)
-   from each other and from every evaluated point, filling up with the region's Sobol points
-   when fewer qualify, and ask for the q queries together (the evaluator runs them in parallel).
+3. minimise the acquisition (:mod:`sbo.acquisition`; default ensemble Thompson sampling: every
+   start minimises the loss of one randomly drawn member; ``"lcb"``: ``mean - kappa * std`` of
+   the members' losses) plus ``feasibility_weight * -log p(ok | x)`` from ``starts`` points
+   (Sobol in the region and the best point) by projected Adam inside the region;
+4. pick q local minima greedily (Thompson: slot j among the starts of its own member), at least
+   ``separation * length`` (max-norm, unit coordinates) from each other and from every evaluated
+   point, filling up with the region's Sobol points when fewer qualify, and ask for the q queries
+   together (the evaluator runs them in parallel).
 
 Resume: the proposal of iteration ``b`` is a function of the records of the initial data and of
 iterations ``< b`` only (and of seeds derived from (seed, b, purpose)), so a run killed with a
@@ -60,9 +62,9 @@ class EnsembleOptions:
     batch : int
         Queries per iteration q (``--batch``).
     acquisition : str
-        One of :data:`sbo.acquisition.ACQUISITIONS`.
+        One of :data:`sbo.acquisition.ACQUISITIONS` (default ``"thompson"``).
     kappa : float
-        LCB exploration weight.
+        LCB exploration weight (``acquisition = "lcb"``).
     starts, steps : int
         Multi-start search: start points and projected-Adam steps.
     search_lr : float
@@ -81,7 +83,7 @@ class EnsembleOptions:
     """
 
     batch: int = 1
-    acquisition: str = "lcb"
+    acquisition: str = "thompson"
     kappa: float = 1.0
     starts: int = 64
     steps: int = 100

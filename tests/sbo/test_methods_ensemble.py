@@ -170,7 +170,7 @@ def test_a_store_written_with_other_settings_is_refused(tmp_path):
             method.tell(t, p.evaluate(np.asarray(t.x)))
         method.tell(method.ask()[0], p.evaluate(np.asarray(method.ask()[0].x)))
         other = make_method(
-            "ensemble", p, config=cfg, options={**FAST, "batch": 2, "kappa": 3.0}, store=store
+            "ensemble", p, config=cfg, options={**FAST, "batch": 2, "members": 6}, store=store
         )
         with pytest.raises(RuntimeError, match="other inputs"):
             other.ask()
