@@ -1,6 +1,6 @@
 """Ensemble method cost: seconds per iteration vs torch threads, and its effect on busy simulations.
 
-Usage: ``python benchmarks/bench_ensemble.py [--n-train 130] [--flights 24] [--problem landing]``
+Usage: ``python benchmarks/bench_ensemble.py [--n-train 130] [--flights 60] [--problem landing]``
 (run by hand; prints two tables, the numbers of docs/ensemble.md "Cores").
 
 1. **Per iteration**: one proposal of ``--method ensemble`` (train the K members together, the
@@ -89,11 +89,13 @@ def with_training(problem_name: str, n_flights: int, n_train: int) -> None:
     rng = np.random.default_rng(0)
     lo, hi = np.asarray(problem.bounds, float).T
     nominal = np.asarray(getattr(problem, "nominal", (lo + hi) / 2), float)
-    tasks = [  # flights near the nominal (most of them fly; the box has infeasible corners)
-        Task(key=f"b/{i}", x=tuple(np.clip(nominal + 0.05 * (hi - lo) * rng.standard_normal(len(lo)), lo, hi)))
+    tasks = [  # flights next to the nominal (they fly: much of the box is ALIP-infeasible)
+        Task(key=f"b/{i}", x=tuple(np.clip(nominal + 0.01 * (hi - lo) * rng.standard_normal(len(lo)), lo, hi)))
         for i in range(n_flights)
     ]  # fmt: skip
+    ok = sum(problem.evaluate(np.asarray(t.x)).status == "ok" for t in tasks[:4])
     print(f"\n2. {n_flights} flights of {problem_name} on 2 workers, with the ensemble training")
+    print(f"(of the first 4 flights {ok} succeed)")
     print("| main process | flights/s | simulation slowdown | proposals meanwhile | s / proposal |")
     print("|---|---|---|---|---|")
     with make_evaluator(workers=2) as ev:
@@ -126,11 +128,12 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n-train", type=int, default=130)
     ap.add_argument("--repeats", type=int, default=5)
-    ap.add_argument("--flights", type=int, default=24)
+    ap.add_argument("--flights", type=int, default=60)
     ap.add_argument("--problem", default="landing")
     args = ap.parse_args()
     print(f"cores: {os.cpu_count()}, load average: {os.getloadavg()[0]:.2f}")
-    per_iteration(args.n_train, args.repeats)
+    if args.repeats > 0:
+        per_iteration(args.n_train, args.repeats)
     with_training(args.problem, args.flights, args.n_train)
 
 

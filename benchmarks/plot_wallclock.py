@@ -5,8 +5,9 @@ method named, the time of a query is its record's storing time (``created_utc``)
 method's start (``study/start_utc`` in the run's metadata); a curve starts at 0 s with the best
 loss of the shared initial data. The stores are read read-only (a running study is not
 disturbed). Writes ``--out`` (PNG: the mean over seeds of the best loss so far on a common time
-grid, one line per method, one panel per store) and the CSV next to it with the same numbers
-(rows ``seed = mean``) plus every query's ``(method, seed, t_s, loss, best_loss)``::
+grid, one line per method ending (dot) when the method's last query is stored, one panel per
+store) and the CSV next to it with the same numbers (rows ``seed = mean``; empty after the end)
+plus every query's ``(method, seed, t_s, loss, best_loss)``::
 
     python benchmarks/plot_wallclock.py runs/study/landing-scratch.sqlite \\
         --methods ensemble,ensemble-q4 --out docs/figures/wallclock_landing.png
@@ -113,9 +114,13 @@ def main(argv: list[str] | None = None) -> None:
         grid = np.linspace(0.0, t_max, args.points)
         for m, mean in on_grid(items, grid).items():
             k = sum(c["method"] == m for c in items)
-            ax.step(grid, mean, where="post", label=f"{m} ({k} seeds)")
+            t_end = max(float(c["t"].max()) for c in items if c["method"] == m and len(c["t"]))
+            mean = np.where(grid <= t_end, mean, np.nan)  # the line ends with the last query
+            (line,) = ax.step(grid, mean, where="post", label=f"{m} ({k} seeds)")
+            last = np.flatnonzero(np.isfinite(mean))[-1]
+            ax.plot(grid[last], mean[last], "o", color=line.get_color())
             rows += [
-                [path.stem, m, "mean", f"{t:.3f}", "", f"{v:.6g}"]
+                [path.stem, m, "mean", f"{t:.3f}", "", f"{v:.6g}" if np.isfinite(v) else ""]
                 for t, v in zip(grid, mean, strict=True)
             ]
         for c in items:
