@@ -88,6 +88,25 @@ def write_config(tmp_path, name, method_options=""):
     return cfg
 
 
+def kill_9_when(cmd, out, env, query_like, ready, poll_s):
+    """Start ``cmd --out out``, SIGKILL it once ``ready(n)`` holds for the number ``n`` of stored
+    queries whose key is ``like query_like``; return ``n`` (asserts the kill came first)."""
+    proc = subprocess.Popen(
+        [*cmd, "--out", str(out)], env=env, cwd=ROOT, stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )  # fmt: skip
+    deadline, n = time.time() + 120, 0
+    while time.time() < deadline and proc.poll() is None:
+        n = count(out / "store.sqlite", f"where key like '{query_like}'")
+        if ready(n):
+            break
+        time.sleep(poll_s)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    assert proc.returncode == -signal.SIGKILL, "the run finished before it was killed"
+    return n
+
+
 @pytest.mark.parametrize("name", NAMES)
 def test_kill_9_then_resume_equals_uninterrupted(tmp_path, monkeypatch, name):
     if name == "hebo":
@@ -101,19 +120,7 @@ def test_kill_9_then_resume_equals_uninterrupted(tmp_path, monkeypatch, name):
     env = dict(os.environ, OMP_NUM_THREADS="1", PYTHONPATH=str(tmp_path))
     cmd = [sys.executable, "-m", "sbo.optimize", *args]
     out = tmp_path / "cut"
-    proc = subprocess.Popen(
-        [*cmd, "--out", str(out)], env=env, cwd=ROOT, stdout=subprocess.DEVNULL,
-        stderr=subprocess.DEVNULL,
-    )  # fmt: skip
-    deadline, n = time.time() + 120, 0
-    while time.time() < deadline and proc.poll() is None:  # kill during the queries
-        n = count(out / "store.sqlite", "where key like 'baseline/%'")
-        if n >= 2:
-            break
-        time.sleep(0.02)
-    proc.send_signal(signal.SIGKILL)
-    proc.wait()
-    assert proc.returncode == -signal.SIGKILL, "the run finished before it was killed"
+    n = kill_9_when(cmd, out, env, "baseline/%", lambda n: n >= 2, 0.02)  # during the queries
     assert n >= 2 and not (out / "results.json").exists()
     n_ref = count(ref / "store.sqlite")
     assert count(out / "store.sqlite") < n_ref
@@ -143,19 +150,7 @@ def test_ensemble_kill_9_with_a_batch_in_flight_then_resume_equals_uninterrupted
     env = dict(os.environ, OMP_NUM_THREADS="1", PYTHONPATH=str(tmp_path))
     cmd = [sys.executable, "-m", "sbo.optimize", *args]
     out = tmp_path / "cut"
-    proc = subprocess.Popen(
-        [*cmd, "--out", str(out)], env=env, cwd=ROOT, stdout=subprocess.DEVNULL,
-        stderr=subprocess.DEVNULL,
-    )  # fmt: skip
-    deadline, n = time.time() + 120, 0
-    while time.time() < deadline and proc.poll() is None:  # kill inside a batch
-        n = count(out / "store.sqlite", "where key like 'ensemble/q4/%'")
-        if n >= 2 and n % 4:
-            break
-        time.sleep(0.01)
-    proc.send_signal(signal.SIGKILL)
-    proc.wait()
-    assert proc.returncode == -signal.SIGKILL, "the run finished before it was killed"
+    n = kill_9_when(cmd, out, env, "ensemble/q4/%", lambda n: n >= 2 and n % 4, 0.01)  # in a batch
     assert n % 4 and not (out / "results.json").exists()
     n_ref = count(ref / "store.sqlite")
     assert n_ref == 1 + 6 + 4 * 3 and count(out / "store.sqlite") < n_ref
