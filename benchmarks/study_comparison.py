@@ -28,7 +28,12 @@ Writes ``--json`` (default docs/results/comparison.json)::
         "final_best_loss_mean", "final_best_loss_std", "overhead_s_per_query", "wall_s",
         "curve_mean", "curve_std", "settings"}}}, "scratch": {...}},
      "problems": {problem: {"paper": {...}, "scratch": {...}}},   # every problem studied
+     "per_seed": {problem: {protocol: [{"seed", "n_initial_data", "methods": {name: {"curve",
+        "n_failed", "wall_s", "overhead_s_per_query", "settings"}}}]}},
      "git": {"commit", "clean", "dirty"}, "simulation_version", "command", "date_utc"}
+
+Studies of disjoint seeds (``--seed-list``, e.g. two processes or two sessions) are combined by
+``benchmarks/merge_comparison.py`` from their ``per_seed`` blocks.
 
 ``protocols`` holds the first ``--problems`` entry (the landing problem in the full study).
 Medians count a seed that missed a level as budget + 1 (then the median is a lower bound,
@@ -232,6 +237,7 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     a("--protocols", default="paper,scratch")
     a("--seeds", type=int, default=10)
     a("--analytic-seeds", type=int, default=None, help="seeds of the non-landing problems")
+    a("--seed-list", default=None, help="seeds to run, e.g. 5-9 or 0,3 (overrides the counts)")
     known = [*METHODS, *VARIANTS]
     a("--methods", default=",".join(DEFAULT_METHODS), help="comma list of " + ",".join(known))
     a("--paper-initial", type=int, default=400)
@@ -261,7 +267,17 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
             print("study: HEBO not installed, left out", file=sys.stderr)
             args.methods.remove("hebo")
     args.out = Path(args.out)
+    args.seed_list = parse_seed_list(args.seed_list) if args.seed_list else None
     return args
+
+
+def parse_seed_list(text: str) -> list[int]:
+    """``"5-9"`` -> [5, 6, 7, 8, 9]; ``"0,3,7-8"`` -> [0, 3, 7, 8]."""
+    seeds: list[int] = []
+    for part in text.split(","):
+        lo, _, hi = part.partition("-")
+        seeds.extend(range(int(lo), int(hi or lo) + 1))
+    return sorted(set(seeds))
 
 
 def main(argv: list[str] | None = None) -> dict:
@@ -275,6 +291,7 @@ def main(argv: list[str] | None = None) -> dict:
 
     git0, t0 = git_state(), time.perf_counter()
     by_problem: dict[str, dict] = {}
+    raw: dict[str, dict] = {}  # per-seed blocks, so that studies of disjoint seeds can be merged
     sim_version = None
     with make_evaluator(workers=args.workers) as evaluator:
         for pname in args.problems:
@@ -287,7 +304,8 @@ def main(argv: list[str] | None = None) -> dict:
             seeds = args.seeds if pname == "landing" or args.analytic_seeds is None else (
                 args.analytic_seeds
             )  # fmt: skip
-            by_problem[pname] = {}
+            seed_list = args.seed_list if args.seed_list is not None else list(range(seeds))
+            by_problem[pname], raw[pname] = {}, {}
             for protocol in args.protocols:
                 n_init, budget = (
                     (args.paper_initial, args.paper_budget)
@@ -296,14 +314,16 @@ def main(argv: list[str] | None = None) -> dict:
                 )
                 per_seed = [
                     run_seed(problem, pname, protocol, n_init, budget, s, args, evaluator, log)
-                    for s in range(seeds)
+                    for s in seed_list
                 ]
+                raw[pname][protocol] = per_seed
                 levels = levels_of(problem, pname)
                 by_problem[pname][protocol] = summarize(per_seed, protocol, levels, budget, pname)
     first = args.problems[0]
     results = {
         "protocols": by_problem[first],
         "problems": by_problem,
+        "per_seed": raw,
         "git": git0,
         "git_end": git_state(),
         "simulation_version": sim_version,
