@@ -1,0 +1,108 @@
+"""Merging comparison studies of disjoint seeds gives the study over all of them."""
+
+from __future__ import annotations
+
+import copy
+import importlib.util
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+BENCH = Path(__file__).resolve().parents[2] / "benchmarks"
+
+
+def _load(name: str):
+    sys.path.insert(0, str(BENCH))
+    spec = importlib.util.spec_from_file_location(name, BENCH / f"{name}.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+study = _load("study_comparison")
+merger = _load("merge_comparison")
+
+LEVELS = [0.3, 0.1]
+BUDGET = 6
+
+
+def _seed_entry(seed: int) -> dict:
+    rng = np.random.default_rng(seed)
+    methods = {}
+    for name in ("sobol", "ensemble"):
+        losses = np.minimum.accumulate(rng.uniform(0.0, 1.0, BUDGET))
+        methods[name] = {
+            "curve": losses.tolist(),
+            "n_failed": int(rng.integers(0, 3)),
+            "wall_s": float(rng.uniform(1, 2)),
+            "overhead_s_per_query": float(rng.uniform(0, 1)),
+            "settings": {"name": name, "settings": {"seed": seed * 7 + 1, "batch": 1}},
+        }
+    return {"seed": seed, "n_initial_data": 28, "methods": methods}
+
+
+def _part(seeds: list[int], commit: str = "abc") -> dict:
+    per_seed = [_seed_entry(s) for s in seeds]
+    block = study.summarize(per_seed, "scratch", LEVELS, BUDGET, "landing")
+    return {
+        "protocols": {"scratch": block},
+        "problems": {"landing": {"scratch": block}},
+        "per_seed": {"landing": {"scratch": per_seed}},
+        "git": {"commit": commit, "clean": True, "dirty": []},
+        "simulation_version": "v1",
+        "command": "python benchmarks/study_comparison.py",
+        "date_utc": "2026-12-15 05:00 UTC",
+        "wall_s_total": 10.0,
+    }
+
+
+def test_merged_parts_equal_one_study_over_all_seeds():
+    whole = _part([0, 1, 2, 3, 4])
+    merged = merger.merge([_part([3, 4, 0]), _part([2, 1])], ["a.json", "b.json"])
+    assert merged["problems"] == whole["problems"]
+    assert [e["seed"] for e in merged["per_seed"]["landing"]["scratch"]] == [0, 1, 2, 3, 4]
+    assert merged["parts"][1]["seeds"] == {"landing": {"scratch": [2, 1]}}
+    assert merged["commits_differ"] is False
+    json.dumps(merged)  # serialisable as written
+
+
+def test_parts_at_two_commits_are_flagged():
+    merged = merger.merge([_part([0]), _part([1], commit="def")], ["a", "b"])
+    assert merged["commits_differ"] is True
+    assert [p["git"]["commit"] for p in merged["parts"]] == ["abc", "def"]
+
+
+def test_a_seed_in_two_parts_is_refused():
+    with pytest.raises(merger.MergeError, match="seed 1 twice"):
+        merger.merge([_part([0, 1]), _part([1, 2])], ["a", "b"])
+
+
+def test_differing_settings_are_refused_but_derived_seeds_are_not():
+    other = _part([1])
+    entry = other["per_seed"]["landing"]["scratch"][0]
+    entry["methods"]["ensemble"]["settings"]["settings"]["batch"] = 4
+    with pytest.raises(merger.MergeError, match="ensemble settings differ"):
+        merger.merge([_part([0]), other], ["a", "b"])
+
+
+def test_differing_budget_or_simulation_version_is_refused():
+    other = _part([1])
+    other["problems"]["landing"]["scratch"]["budget"] = BUDGET + 1
+    with pytest.raises(merger.MergeError, match="budget"):
+        merger.merge([_part([0]), other], ["a", "b"])
+    other = copy.deepcopy(_part([1]))
+    other["simulation_version"] = "v2"
+    with pytest.raises(merger.MergeError, match="simulation versions"):
+        merger.merge([_part([0]), other], ["a", "b"])
+
+
+def test_cli_reports_a_bad_part_in_one_line(tmp_path, capsys):
+    bad = tmp_path / "old.json"
+    bad.write_text(json.dumps({"problems": {}, "git": {"commit": "x"}}))
+    with pytest.raises(SystemExit) as exc:
+        merger.main([str(bad), "--json", str(tmp_path / "m.json")])
+    assert exc.value.code == 2
+    assert "no per_seed block" in capsys.readouterr().err
