@@ -130,6 +130,7 @@ class Ensemble:
         self.layers: list[tuple[torch.Tensor, torch.Tensor]] = []
         self.info = EnsembleFit()
         self._y_mean = self._y_std = None
+        self._counts: np.ndarray | None = None
 
     @property
     def members(self) -> int:
@@ -188,6 +189,7 @@ class Ensemble:
             counts = rng.multinomial(N, np.full(N, 1.0 / N), size=K).astype(np.float64)
         else:
             counts = np.ones((K, N))
+        self._counts = counts
         weight = torch.from_numpy(counts / counts.sum(axis=1, keepdims=True))[:, :, None]
         with torch_threads(cfg.threads):
             gen = torch.Generator().manual_seed(int(rng.integers(2**62)))
@@ -232,3 +234,30 @@ class Ensemble:
         """Mean and spread (population standard deviation over members), each (N, n)."""
         members = self.predict_members(X)
         return members.mean(axis=0), members.std(axis=0)
+
+    def oob_error(self, X: np.ndarray, Y: np.ndarray) -> float:
+        """Out-of-bag error of the last :meth:`fit` on its own data (X, Y), standardised.
+
+        Every training point is predicted by the mean of the members whose bootstrap sample
+        left it out (about 37 % of them); the error is the mean over points and outputs of
+        ``|prediction - y| / std(y)`` (std over the training data): a held-out error that costs
+        no extra fit. Points that every member drew are skipped.
+
+        Returns
+        -------
+        float
+            The standardised out-of-bag MAE; ``inf`` when no point is out of bag (e.g.
+            ``bootstrap = False``).
+        """
+        if self._counts is None or len(self._counts[0]) != len(X):
+            raise ValueError("oob_error needs the (X, Y) of the last fit()")
+        out = self._counts == 0  # (K, N): member k did not see point i
+        seen_by_all = ~out.any(axis=0)
+        if seen_by_all.all():
+            return math.inf
+        P = self.predict_members(X)  # (K, N, n)
+        w = out[:, :, None].astype(float)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            pred = (P * w).sum(axis=0) / w.sum(axis=0)
+        err = np.abs(pred - np.asarray(Y, float)) / self._y_std
+        return float(err[~seen_by_all].mean())

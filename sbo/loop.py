@@ -32,6 +32,7 @@ import numpy as np
 
 from sbo.config import LoopConfig, to_dict
 from sbo.keys import (
+    INITIAL_PREFIX,
     ITERATION_PREFIX,
     LATEST_HYPER,
     NOMINAL,
@@ -55,6 +56,11 @@ from sbo.stopping import (
 from sbo.store import MEMORY, Store
 
 __all__ = ["Loop", "derive_seed"]
+
+
+def _index_below(suffix: str, n: int) -> bool:
+    """True when a key's six-digit index ``suffix`` is below ``n``."""
+    return suffix.isdigit() and int(suffix) < n
 
 
 def _task(key: str, x: Iterable[float]):
@@ -110,6 +116,7 @@ class Loop:
         self.evaluator = evaluator
         self.progress = progress
         self.run_id = self.store.run_id
+        self._capacity = self.design_capacity()
         # only this method's own keys: a shared run may also hold other methods' queries
         self._records: dict[str, EvaluationRecord] = {
             r.key: r for r in self.store.records() if self.owns(r.key)
@@ -119,7 +126,8 @@ class Loop:
         self._stop_reason: str | None = None
         self._tolerances = goal_tolerances(self.config.stop, problem.output_names)
         cfg = self.config
-        self.design = sobol(cfg.n_initial, self.bounds, derive_seed(cfg.seed, -1, "initial"))
+        # the Sobol sequence's first points (a longer design starts with the same n_initial)
+        self.design = sobol(self._capacity, self.bounds, derive_seed(cfg.seed, -1, "initial"))
         nominal = getattr(problem, "nominal", None)
         self.nominal = self.bounds.mean(axis=1) if nominal is None else np.asarray(nominal, float)
         self._put_meta("config", to_dict(cfg))
@@ -139,8 +147,19 @@ class Loop:
         return int(key[len(self.query_prefix) :])
 
     def owns(self, key: str) -> bool:
-        """True for the keys of this run's method: the initial data and its queries."""
-        return is_initial_data(key) or key.startswith(self.query_prefix)
+        """True for the keys of this run's method: its initial data and its queries.
+
+        Its initial data is the nominal and the design points below :meth:`design_capacity`:
+        a store shared with a method whose design grew (``--method ensemble`` with the adaptive
+        rule) keeps those extra points out of a fixed design of ``n_initial``.
+        """
+        if key.startswith(INITIAL_PREFIX):
+            return _index_below(key[len(INITIAL_PREFIX) :], self._capacity)
+        return key == NOMINAL or key.startswith(self.query_prefix)
+
+    def design_capacity(self) -> int:
+        """Most initial-design points this method can use (here: ``n_initial``)."""
+        return self.config.n_initial
 
     def method_info(self) -> dict[str, Any]:
         """``{"name", "settings"}`` of the method, for ``results.json``."""
@@ -271,7 +290,7 @@ class Loop:
         tasks = []
         if NOMINAL not in self._records:
             tasks.append(_task(NOMINAL, self.nominal))
-        for j, x in enumerate(self.design):
+        for j, x in enumerate(self.design[: self.config.n_initial]):
             if initial_key(j) not in self._records:
                 tasks.append(_task(initial_key(j), x))
         return tasks
@@ -312,7 +331,7 @@ class Loop:
                 if bar_iter is None and len(self.ask_initial()) == 0:
                     bar_init.close()
                     n_q = self.config.max_iterations * self.queries_per_iteration
-                    done = len(self._records) - n0  # queries told (the initial data is complete)
+                    done = sum(not is_initial_data(k) for k in self._records)  # queries told
                     bar_iter = tqdm(total=n_q, initial=done, desc="queries", disable=quiet)
                     bar_iter.set_postfix_str(f"best={self._best_loss():.4g} (training)")
                 tasks = self.ask()

@@ -41,7 +41,7 @@ from sbo.acquisition import ACQUISITIONS, Acquisition, member_losses, minimise, 
 from sbo.config import ConfigError, from_dict
 from sbo.ensemble import Ensemble, EnsembleConfig
 from sbo.evaluators import Task
-from sbo.keys import ensemble_prefix, is_initial_data
+from sbo.keys import INITIAL_PREFIX, NOMINAL, ensemble_prefix, initial_key, is_initial_data
 from sbo.loop import Loop
 from sbo.proposal import derive_seed, feasibility_model
 from sbo.result import IterationStats, Result
@@ -50,7 +50,10 @@ from sbo.stopping import no_proposal_reason, stop_before
 from sbo.surrogate import torch_threads
 from sbo.trust_region import TrustRegionConfig, TrustRegionState, region, replay
 
-__all__ = ["EnsembleMethod", "EnsembleOptions"]
+__all__ = ["INITIAL_RULES", "EnsembleMethod", "EnsembleOptions"]
+
+#: How the ensemble method sizes its initial design (:class:`EnsembleOptions`).
+INITIAL_RULES: tuple[str, ...] = ("fixed", "adaptive")
 
 
 @dataclass(frozen=True)
@@ -75,6 +78,16 @@ class EnsembleOptions:
     global_every : int
         Every ``global_every``-th iteration (b % k == k - 1) searches the whole box instead of
         the trust region (0: never).
+    initial_rule : str
+        ``"fixed"``: the initial design is ``n_initial`` Sobol points. ``"adaptive"``: it
+        starts with them and grows by ``initial_chunk`` points of the same Sobol sequence while
+        the ensemble's out-of-bag error (:meth:`sbo.ensemble.Ensemble.oob_error`) on the
+        design still falls by more than ``initial_tol`` (relative) per chunk, up to
+        ``initial_max`` points. The extra points count against the query budget.
+    initial_chunk, initial_max : int
+        Growth step and largest design of the adaptive rule (0: d + 1 and 8 (d + 1)).
+    initial_tol : float
+        Smallest relative fall of the out-of-bag error per chunk that grows the design again.
     ensemble : EnsembleConfig
         The model (keys ``members``, ``width``, ``n_layers``, ``epochs``, ``lr``,
         ``weight_decay``, ``bootstrap``, ``threads``).
@@ -90,6 +103,10 @@ class EnsembleOptions:
     search_lr: float = 0.05
     separation: float = 0.05
     global_every: int = 0
+    initial_rule: str = "fixed"
+    initial_chunk: int = 0
+    initial_max: int = 0
+    initial_tol: float = 0.1
     ensemble: EnsembleConfig = field(default_factory=EnsembleConfig)
     trust_region: TrustRegionConfig = field(default_factory=TrustRegionConfig)
 
@@ -110,6 +127,17 @@ class EnsembleOptions:
             raise ConfigError(f"method.search_lr must be in (0, 1], got {self.search_lr}")
         if self.global_every < 0:
             raise ConfigError(f"method.global_every must be >= 0, got {self.global_every}")
+        if self.initial_rule not in INITIAL_RULES:
+            raise ConfigError(
+                f"method.initial_rule must be one of {INITIAL_RULES}, got {self.initial_rule!r}"
+            )
+        if self.initial_chunk < 0 or self.initial_max < 0:
+            raise ConfigError(
+                "method.initial_chunk and method.initial_max must be >= 0 (0: the default), "
+                f"got {self.initial_chunk}, {self.initial_max}"
+            )
+        if not (0 <= self.initial_tol < 1):
+            raise ConfigError(f"method.initial_tol must be in [0, 1), got {self.initial_tol}")
         if not (0 <= self.separation < 1):
             raise ConfigError(f"method.separation must be in [0, 1), got {self.separation}")
 
@@ -169,6 +197,78 @@ class EnsembleMethod(Loop):
     def iteration_of_key(self, key: str) -> int:
         return int(key[len(self.query_prefix) :]) // self.q
 
+    # ------------------------------------------------------------------ initial design
+    def design_capacity(self) -> int:
+        if self.options.initial_rule == "fixed":
+            return self.config.n_initial
+        d = len(self.bounds)
+        return max(self.config.n_initial, self.options.initial_max or 8 * (d + 1))
+
+    def ask_initial(self) -> list:
+        """The nominal and the first ``n_initial`` points, then the adaptive rule's chunks."""
+        tasks = super().ask_initial()
+        if tasks or self.options.initial_rule == "fixed":
+            return tasks
+        n = self.design_size()
+        return [
+            Task(key=initial_key(j), x=tuple(float(v) for v in self.design[j]))
+            for j in range(self.config.n_initial, n)
+            if initial_key(j) not in self._records
+        ]
+
+    def design_size(self) -> int:
+        """Design points asked for so far: ``n_initial``, then the adaptive rule's chunks.
+
+        A function of the told design points only (each chunk's decision fits the ensemble on
+        the design below it with a seed of its own), so a resumed run grows the same design.
+        """
+        cfg, opts = self.config, self.options
+        if opts.initial_rule == "fixed":
+            return cfg.n_initial
+        chunk = opts.initial_chunk or len(self.bounds) + 1
+        n, sizes, errors = cfg.n_initial, [], []
+        while True:
+            if any(initial_key(j) not in self._records for j in range(n)):
+                return n
+            sizes.append(n)
+            errors.append(self._design_error(n))
+            e, prev = errors[-1], errors[-2] if len(errors) > 1 else math.inf
+            fell = (
+                not (math.isfinite(e) and math.isfinite(prev)) or e < (1 - opts.initial_tol) * prev
+            )
+            if n >= self._capacity or not fell:
+                info = {"rule": "adaptive", "n_design": n, "sizes": sizes, "oob_error": errors}
+                if self._get_meta("initial_design") != info:
+                    self._put_meta("initial_design", info)
+                return n
+            n = min(n + chunk, self._capacity)
+
+    def _design_error(self, n: int) -> float:
+        """Out-of-bag error of the ensemble on the nominal and the first ``n`` design points."""
+        cache = self.__dict__.setdefault("_design_errors", {})
+        if n not in cache:
+            keys = [NOMINAL, *(initial_key(j) for j in range(n))]
+            ok = [self._records[k] for k in keys if k in self._records and self._records[k].ok]
+            if len(ok) < 4:
+                cache[n] = math.inf
+            else:
+                X = np.asarray([r.inputs for r in ok], dtype=float)
+                Y = np.asarray([r.outputs for r in ok], dtype=float)
+                seed = derive_seed(self.config.seed, -1, f"design/{n}")
+                cache[n] = (
+                    Ensemble(self.options.ensemble, self.bounds).fit(X, Y, seed).oob_error(X, Y)
+                )
+        return cache[n]
+
+    def _extra_design_points(self) -> int:
+        """Design points beyond ``n_initial`` (the adaptive rule's; they use query budget)."""
+        return sum(
+            1
+            for k in self._records
+            if k.startswith(INITIAL_PREFIX)
+            and int(k[len(INITIAL_PREFIX) :]) >= self.config.n_initial
+        )
+
     def _batch_keys(self, b: int) -> list[str]:
         return [self.query_key(b * self.q + j) for j in range(self.q)]
 
@@ -203,7 +303,12 @@ class EnsembleMethod(Loop):
         keys = self._batch_keys(b)
         if not any(k in self._records for k in keys):  # (a batch in flight is completed)
             best, targets = self.best_record(), self.objective.targets
-            reason = stop_before(b, self.config, best, targets, self._tolerances, self._best_loss)
+            cfg = self.config
+            extra = self._extra_design_points()
+            if extra:  # the adaptive design's extra points count against the query budget
+                left = max(cfg.max_iterations - math.ceil(extra / self.q), 0)
+                cfg = dataclasses.replace(cfg, max_iterations=left)
+            reason = stop_before(b, cfg, best, targets, self._tolerances, self._best_loss)
             if reason is not None:
                 return [], reason
         X, stats = self.propose_batch(b)
@@ -332,5 +437,7 @@ class EnsembleMethod(Loop):
             "batch": self.q,
             "trust_region": self.trust_region_state(b).to_dict(),
             "feasible_share": sum(r.ok for r in queries) / len(queries) if queries else None,
+            "initial_design": self._get_meta("initial_design")
+            or {"rule": self.options.initial_rule, "n_design": self.config.n_initial},
         }
         return dataclasses.replace(res, hyper={}, extra=extra)

@@ -109,3 +109,23 @@ def test_bad_settings_name_the_option(name, value):
         value = min(value, 1)  # members must be >= 2
     with pytest.raises(ConfigError, match=f"method.{name}"):
         EnsembleConfig(**{name: value})
+
+
+def test_out_of_bag_error_is_held_out_and_falls_with_more_data():
+    """On Branin's box: the out-of-bag error is above the training error, falls from 16 to 128
+    points, and is undefined (inf) without bootstrap (every member sees every point)."""
+    errs = []
+    for n in (16, 128):
+        p, X, Y = branin_data(n)
+        ens = Ensemble(SMALL, p.bounds).fit(X, Y, seed=1)
+        oob = ens.oob_error(X, Y)
+        mean, _ = ens.predict(X)
+        train = float(np.mean(np.abs(mean - Y) / Y.std(0)))
+        assert oob > train
+        errs.append(oob)
+    assert errs[1] < 0.5 * errs[0]
+    no_boot = EnsembleConfig(members=4, width=8, epochs=10, bootstrap=False)
+    ens = Ensemble(no_boot, p.bounds).fit(X, Y, seed=1)
+    assert ens.oob_error(X, Y) == float("inf")
+    with pytest.raises(ValueError, match="last fit"):
+        ens.oob_error(X[:5], Y[:5])

@@ -204,6 +204,9 @@ def test_method_ensemble_through_the_cli_stores_only_in_bounds_points(tmp_path):
         (["--method", "ensemble"], "[method]\nmembers = 1\n", "method.members"),
         (["--method", "ensemble"], "[method]\ntr_length_min = 0.9\n", "tr_length_min"),
         (["--method", "ensemble"], "[method]\nacquisition = 'ucb'\n", "method.acquisition"),
+        (["--method", "ensemble"], "[method]\ninitial_rule = 'grow'\n", "method.initial_rule"),
+        (["--method", "ensemble"], "[method]\ninitial_tol = 1.5\n", "method.initial_tol"),
+        (["--method", "ensemble"], "[method]\ninitial_max = -3\n", "method.initial_max"),
         (["--method", "ensemble"], "[loop]\nfailure_policy = 'penalty'\n", "classifier or exclude"),
     ],
 )
@@ -226,3 +229,63 @@ def test_options_round_trip_through_the_flat_table():
     )
     assert EnsembleOptions.from_mapping(opts.to_dict()) == opts
     assert isinstance(ensemble(Quadratic(), config(4, 1)), EnsembleMethod)
+
+
+ADAPTIVE = {"initial_rule": "adaptive", "initial_chunk": 6, "initial_max": 40, "initial_tol": 0.05}
+
+
+def adaptive(problem, cfg, store=None, batch=1):
+    opts = {**FAST, **ADAPTIVE, "batch": batch}
+    return make_method("ensemble", problem, config=cfg, options=opts, store=store)
+
+
+def test_adaptive_design_grows_by_chunks_until_the_out_of_bag_error_stops_falling():
+    """The design continues the Sobol sequence in chunks of 6; it stops at the first chunk
+    whose out-of-bag error fell by less than 5 % (or at initial_max); its extra points use
+    query budget, so the run's simulations stay 1 + n_initial + max_iterations."""
+    p = LandingLike()
+    m = adaptive(p, config(11, 30))
+    res = m.run()
+    info = res.extra["initial_design"]
+    sizes, errors = info["sizes"], info["oob_error"]
+    steps = [b - a for a, b in zip(sizes[:-1], sizes[1:], strict=True)]
+    assert sizes[0] == 11 and all(s == 6 for s in steps[:-1]) and 1 <= steps[-1] <= 6
+    assert info["n_design"] == sizes[-1] > 11  # a smooth 13-input function: the error falls
+    for a, b in zip(errors[:-2], errors[1:-1], strict=True):
+        assert b < 0.95 * a  # every chunk but the last one grew the design ...
+    assert sizes[-1] == 40 or errors[-1] >= 0.95 * errors[-2]  # ... the last one stopped it
+    design = [r for r in m.records if r.key.startswith("initial/")]
+    assert len(design) == info["n_design"]
+    assert np.allclose([r.inputs for r in design], m.design[: len(design)])
+    assert res.n_evaluations == len(m.records) == 1 + 11 + 30
+
+
+def test_adaptive_design_resumes_to_the_same_run(tmp_path):
+    p, cfg = LandingLike(), config(11, 12)
+    ref = adaptive(p, cfg)
+    ref.run()
+    with Store(tmp_path / "s.sqlite", run_id="r") as store:
+        first = adaptive(p, cfg, store=store)
+        for _ in range(2):  # the first 11 + nominal, then the first chunk, then "killed"
+            for t in first.ask():
+                first.tell(t, p.evaluate(np.asarray(t.x)))
+        assert len(first.records) == 1 + 11 + 6
+        second = adaptive(p, cfg, store=store)
+        res = second.run()
+    assert res.extra["initial_design"] == ref.result().extra["initial_design"]
+    assert [(r.key, r.inputs, r.outputs) for r in second.records] == [
+        (r.key, r.inputs, r.outputs) for r in ref.records
+    ]
+
+
+def test_a_fixed_design_sharing_the_store_does_not_own_the_adaptive_points(tmp_path):
+    p = LandingLike()
+    with Store(tmp_path / "s.sqlite", run_id="r") as store:
+        grown = adaptive(p, config(11, 20), store=store)
+        grown.run()
+        n_grown = grown.result().extra["initial_design"]["n_design"]
+        assert n_grown > 11
+        fixed = ensemble(p, config(11, 2), store=store)
+        assert sum(r.key.startswith("initial/") for r in fixed.records) == 11
+        sobol_run = make_method("sobol", p, config=config(11, 2), store=store)
+        assert sum(r.key.startswith("initial/") for r in sobol_run.records) == 11
