@@ -60,14 +60,17 @@ import numpy as np
 from sbo.baselines.curves import best_so_far, queries_to_reach
 from sbo.baselines.testfunctions import STUDY_PROBLEMS
 from sbo.config import LoopConfig, SearchConfig, StopConfig, TuningConfig
-from sbo.keys import is_initial_data
+from sbo.keys import NOMINAL, initial_key, is_initial_data
 from sbo.methods import METHODS, make_method
 from sbo.store import Store, fingerprint_of
 
 ROOT = Path(__file__).resolve().parents[1]
 #: study names that are a method with options: name -> (method, options)
-VARIANTS: dict[str, tuple[str, dict[str, Any]]] = {"ensemble-q4": ("ensemble", {"batch": 4})}
-DEFAULT_METHODS = [m for m in METHODS if m != "botorch-exclude"] + list(VARIANTS)
+VARIANTS: dict[str, tuple[str, dict[str, Any]]] = {
+    "ensemble-q4": ("ensemble", {"batch": 4}),
+    "ensemble-adaptive": ("ensemble", {"initial_rule": "adaptive"}),  # its extra design: queries
+}
+DEFAULT_METHODS = [m for m in METHODS if m != "botorch-exclude"] + ["ensemble-q4"]
 LANDING_LEVELS = (0.3, 0.15, 0.1, 0.05)
 FAST_ACQ = {"num_restarts": 2, "raw_samples": 64, "maxiter": 30}
 
@@ -150,10 +153,16 @@ def run_seed(problem, pname, protocol, n_initial, budget, seed, args, evaluator,
             if len(store) > n0 and name not in starts:  # (a resumed method keeps its start)
                 starts[name] = t0_utc
                 store.put_meta("study/start_utc", starts)
-            init = [r for r in method.records if is_initial_data(r.key)]
-            queries = [r for r in method.records if not is_initial_data(r.key)]
+            # the shared design, then (an adaptive design's extra points and) the queries
+            shared = {NOMINAL, *(initial_key(j) for j in range(n_initial))}
+            init = [r for r in method.records if r.key in shared]
+            extra = sorted(
+                (r for r in method.records if is_initial_data(r.key) and r.key not in shared),
+                key=lambda r: r.key,
+            )
+            queries = extra + [r for r in method.records if not is_initial_data(r.key)]
             init_best = min((method.loss(r) for r in init), default=math.inf)
-            curve = best_so_far(init_best, [method.loss(r) for r in queries], budget)
+            curve = best_so_far(init_best, [method.loss(r) for r in queries][:budget], budget)
             sim_s = sum(r.wall_s for r in queries)
             out["n_initial_data"] = len(init)
             out["methods"][name] = {
