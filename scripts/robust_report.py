@@ -217,14 +217,54 @@ def render(doc: dict) -> str:
         "",
         *_compare(doc),
         "",
-        "Choice: `loss` is the default. On this budget the auxiliary statistics did not help "
-        "(means above: the best robust loss and the held-out CVaR are equal or better with "
-        "`loss`), and the scalar target needs no assumption about how the output statistics "
-        "combine into the tail statistic. The third option of issue 9 (per-flight outputs with "
-        "the draw as an input) is not implemented.",
+        *_choice(doc),
         "",
     ]
     return "\n".join(lines)
+
+
+def _mean(values: list[float]) -> float:
+    return sum(values) / len(values) if values else float("nan")
+
+
+def _choice(doc: dict) -> list[str]:
+    """The measured comparison of the surrogate targets in words (from the rows, not fixed)."""
+    rows = doc["surrogate_comparison"]
+    if not rows:
+        return ["Choice: `loss` is the default (the comparison was not run)."]
+    by = {t: [r for r in rows if r["target"] == t] for t in ("loss", "stats")}
+    opt = {t: _mean([r["best_robust_loss"] for r in v]) for t, v in by.items()}
+    held = {
+        t: _mean([r["heldout"]["cvar90"] for r in v if r.get("heldout")]) for t, v in by.items()
+    }
+    stuck = {
+        t: sum(r["best_robust_loss"] >= r["initial_best_loss"] for r in v) for t, v in by.items()
+    }
+    n = len(by["loss"])
+    better_opt = "loss" if opt["loss"] <= opt["stats"] else "stats"
+    better_held = "loss" if held["loss"] <= held["stats"] else "stats"
+    text = (
+        f"Measured over {n} loop seeds: on the optimisation draws `{better_opt}` finds the lower "
+        f"robust loss (mean {opt['loss']:.3g} with `loss`, {opt['stats']:.3g} with `stats`); "
+        f"on the held-out draws `{better_held}`'s optimum has the lower CVaR 90 % "
+        f"({held['loss']:.3g} against {held['stats']:.3g}). `loss` did not improve on its "
+        f"initial design's best in {stuck['loss']} of {n} seeds, `stats` in {stuck['stats']} "
+        f"of {n}."
+    )
+    if better_opt != better_held:
+        text += (
+            f" The two disagree: what `{better_opt}` gains on the "
+            f"{doc['budget'].get('compare_n', 'N')} optimisation draws it loses on new days, so "
+            "on this budget the optimiser fits the draws it is given (a larger N, or fresh draws "
+            "for the final pick, is the cure to try)."
+        )
+    text += (
+        " Choice: `loss` stays the default; the scalar target needs no assumption about how the "
+        "output statistics combine into the tail statistic, and two seeds cannot overturn that. "
+        "The third option of issue 9 (per-flight outputs with the draw as an input) is not "
+        "implemented."
+    )
+    return [text]
 
 
 if __name__ == "__main__":
