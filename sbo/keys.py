@@ -44,6 +44,7 @@ __all__ = [
     "ensemble_key",
     "ensemble_prefix",
     "hyper_meta_key",
+    "initial_index",
     "initial_key",
     "is_initial_data",
     "is_loop_key",
@@ -88,6 +89,12 @@ _SOURCE_OF_KIND: dict[str, str] = {
 def initial_key(i: int) -> str:
     """Key of the ``i``-th initial design point."""
     return f"{INITIAL_PREFIX}{i:06d}"
+
+
+def initial_index(key: str) -> int | None:
+    """Index ``i`` of an initial-design key ``initial/<i>`` (None for any other key)."""
+    suffix = key[len(INITIAL_PREFIX) :]
+    return int(suffix) if key.startswith(INITIAL_PREFIX) and suffix.isdigit() else None
 
 
 def montecarlo_key(i: int) -> str:

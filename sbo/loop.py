@@ -32,10 +32,10 @@ import numpy as np
 
 from sbo.config import LoopConfig, to_dict
 from sbo.keys import (
-    INITIAL_PREFIX,
     ITERATION_PREFIX,
     LATEST_HYPER,
     NOMINAL,
+    initial_index,
     initial_key,
     is_initial_data,
     source_of,
@@ -44,7 +44,7 @@ from sbo.objective import Objective
 from sbo.problems.protocol import Outcome, Problem
 from sbo.proposal import derive_seed, search_proposal, training_data, tuned_hyper
 from sbo.records import EvaluationRecord
-from sbo.result import IterationStats, Point, Result
+from sbo.result import IterationStats, Point, Result, iteration_stats
 from sbo.search import sobol
 from sbo.stopping import (
     REPEATS,
@@ -56,11 +56,6 @@ from sbo.stopping import (
 from sbo.store import MEMORY, Store
 
 __all__ = ["Loop", "derive_seed"]
-
-
-def _index_below(suffix: str, n: int) -> bool:
-    """True when a key's six-digit index ``suffix`` is below ``n``."""
-    return suffix.isdigit() and int(suffix) < n
 
 
 def _task(key: str, x: Iterable[float]):
@@ -153,8 +148,9 @@ class Loop:
         a store shared with a method whose design grew (``--method ensemble`` with the adaptive
         rule) keeps those extra points out of a fixed design of ``n_initial``.
         """
-        if key.startswith(INITIAL_PREFIX):
-            return _index_below(key[len(INITIAL_PREFIX) :], self._capacity)
+        j = initial_index(key)
+        if j is not None:
+            return j < self._capacity
         return key == NOMINAL or key.startswith(self.query_prefix)
 
     def design_capacity(self) -> int:
@@ -354,16 +350,8 @@ class Loop:
     def _point(self, rec: EvaluationRecord | None) -> Point | None:
         if rec is None:
             return None
-        names_in, names_out = self.problem.input_names, self.problem.output_names
-        outputs = None if rec.outputs is None else dict(zip(names_out, rec.outputs, strict=True))
-        return Point(
-            inputs=dict(zip(names_in, rec.inputs, strict=True)),
-            outputs=outputs if rec.ok else None,
-            loss=self.loss(rec),
-            status=rec.status,
-            reason=rec.reason,
-            key=rec.key,
-        )
+        p = self.problem
+        return Point.of_record(rec, p.input_names, p.output_names, self.loss(rec))
 
     def history(self) -> tuple[IterationStats, ...]:
         """One :class:`IterationStats` per iteration told so far."""
@@ -373,22 +361,7 @@ class Loop:
             if rec is None:
                 break
             stats = self._get_meta(f"proposal/{self.query_key(i)}") or {}
-            pred = stats.get("predicted_loss")
-            out.append(
-                IterationStats(
-                    iteration=i,
-                    key=rec.key,
-                    loss=self.loss(rec),
-                    best_loss=self._best_loss(i + 1),
-                    predicted_loss=math.inf if pred is None else float(pred),
-                    val_mae=tuple(stats.get("val_mae", ())),
-                    train_s=float(stats.get("train_s", 0.0)),
-                    search_s=float(stats.get("search_s", 0.0)),
-                    simulate_s=rec.wall_s,
-                    tune_s=float(stats.get("tune_s", 0.0)),
-                    status=rec.status,
-                )
-            )
+            out.append(iteration_stats(rec, i, self.loss(rec), self._best_loss(i + 1), stats))
         return tuple(out)
 
     def result(self) -> Result:

@@ -36,6 +36,19 @@ class Point:
     reason: str = ""
     key: str = ""
 
+    @classmethod
+    def of_record(cls, rec: Any, input_names: Any, output_names: Any, loss: float) -> Point:
+        """The point of an evaluation record (outputs only when it succeeded)."""
+        outputs = dict(zip(output_names, rec.outputs, strict=True)) if rec.ok else None
+        return cls(
+            inputs=dict(zip(input_names, rec.inputs, strict=True)),
+            outputs=outputs,
+            loss=loss,
+            status=rec.status,
+            reason=rec.reason,
+            key=rec.key,
+        )
+
     def __post_init__(self) -> None:
         object.__setattr__(self, "inputs", {str(k): float(v) for k, v in self.inputs.items()})
         if self.outputs is not None:
@@ -226,3 +239,23 @@ class Result:
                 h.pop(k)
         d.pop("extra")
         return d
+
+
+def iteration_stats(
+    rec: Any, iteration: int, loss: float, best_loss: float, stats: dict[str, Any]
+) -> IterationStats:
+    """One history entry: a query's record, its loss, the best so far and its proposal's stats."""
+    pred = stats.get("predicted_loss")
+    return IterationStats(
+        iteration=iteration,
+        key=rec.key,
+        loss=loss,
+        best_loss=best_loss,
+        predicted_loss=math.inf if pred is None else float(pred),
+        val_mae=tuple(stats.get("val_mae", ())),
+        train_s=float(stats.get("train_s", 0.0)),
+        search_s=float(stats.get("search_s", 0.0)),
+        simulate_s=rec.wall_s,
+        tune_s=float(stats.get("tune_s", 0.0)),
+        status=rec.status,
+    )

@@ -90,16 +90,8 @@ def record_point(
     rec: EvaluationRecord, input_names: tuple, output_names: tuple, objective: Objective
 ) -> Point:
     """The :class:`~sbo.result.Point` of a record (loss inf when it failed)."""
-    outputs = dict(zip(output_names, rec.outputs, strict=True)) if rec.ok else None
     loss = float(objective(np.asarray(rec.outputs))) if rec.ok else math.inf
-    return Point(
-        inputs=dict(zip(input_names, rec.inputs, strict=True)),
-        outputs=outputs,
-        loss=loss,
-        status=rec.status,
-        reason=rec.reason,
-        key=rec.key,
-    )
+    return Point.of_record(rec, input_names, output_names, loss)
 
 
 def best_curve(records: list[EvaluationRecord], objective: Objective, n_initial: int) -> list:
