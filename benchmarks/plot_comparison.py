@@ -24,6 +24,25 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+#: one colour per method in every figure (tab10 order), the rest after them
+ORDER = (
+    "sobol",
+    "cmaes-resample",
+    "botorch-constrained",
+    "surrogate",
+    "botorch-composite",
+    "ensemble",
+    "ensemble-q4",
+    "botorch",
+    "cmaes",
+    "hebo",
+)
+
+
+def _colour(name: str, names: list[str]) -> str:
+    known = [n for n in ORDER] + sorted(n for n in names if n not in ORDER)
+    return f"C{known.index(name) % 10}"
+
 
 def plot_block(block: dict, title: str, png: Path) -> Path:
     """One protocol block -> PNG + CSV; returns the PNG path."""
@@ -35,8 +54,10 @@ def plot_block(block: dict, title: str, png: Path) -> Path:
         mean = np.asarray(m["curve_mean"], float)
         std = np.asarray(m["curve_std"], float)
         x = offset + np.arange(len(mean))
-        ax.plot(x, mean, label=name, lw=1.6)
-        ax.fill_between(x, np.maximum(mean - 0.5 * std, 1e-6), mean + 0.5 * std, alpha=0.15)
+        c = _colour(name, list(block["methods"]))
+        ax.plot(x, mean, label=name, lw=1.6, color=c)
+        lo = np.maximum(mean - 0.5 * std, 1e-6)
+        ax.fill_between(x, lo, mean + 0.5 * std, alpha=0.15, color=c)
         columns["x"] = x.tolist()
         columns[f"{name}_mean"], columns[f"{name}_std"] = mean.tolist(), std.tolist()
     for lv in block["levels"]:
