@@ -8,7 +8,9 @@ merged medians, means and curves are those of one study over all the seeds::
     python benchmarks/merge_comparison.py runs/a/comparison.json runs/b/comparison.json \\
         --json docs/results/comparison.json
 
-It refuses parts that disagree: the same (problem, protocol, seed) twice, a method's settings,
+Parts may also hold other methods of the same seeds (e.g. a slow method run later on the same
+stores); a seed's methods are then joined. It refuses parts that disagree: the same method of a
+(problem, protocol, seed) twice, a seed without every method the others have, a method's settings,
 budget, design size or levels differing between parts, or a different simulation version. Each
 part's commit, clean flag, seeds and command are kept under ``"parts"``; ``"git"`` is the first
 part's, and ``"commits_differ"`` says whether the parts ran at different commits (then the docs
@@ -55,14 +57,14 @@ def merge(parts: list[dict], names: list[str]) -> dict[str, Any]:
                     raise MergeError(f"{name}: {pname}/{protocol} budget, design or levels differ")
                 blocks.setdefault(key, block)
                 for entry in per_seed:
-                    _check_settings(seeds.get(key, {}), entry, f"{name}: {pname}/{protocol}")
-                    if entry["seed"] in seeds.get(key, {}):
-                        raise MergeError(f"{name}: {pname}/{protocol} seed {entry['seed']} twice")
-                    seeds.setdefault(key, {})[entry["seed"]] = entry
+                    where = f"{name}: {pname}/{protocol} seed {entry['seed']}"
+                    _add_entry(seeds.setdefault(key, {}), entry, where)
     problems: dict[str, dict] = {}
     per_seed_out: dict[str, dict] = {}
     for (pname, protocol), by_seed in seeds.items():
         entries = [by_seed[s] for s in sorted(by_seed)]
+        for entry in entries[1:]:
+            _check_settings({0: entries[0]}, entry, f"{pname}/{protocol}")
         b = blocks[(pname, protocol)]
         problems.setdefault(pname, {})[protocol] = summarize(
             entries, protocol, b["levels"], b["budget"], pname
@@ -95,6 +97,21 @@ def merge(parts: list[dict], names: list[str]) -> dict[str, Any]:
         "date_utc": max(str(p.get("date_utc", "")) for p in parts),
         "wall_s_total": sum(float(p.get("wall_s_total") or 0.0) for p in parts),
     }
+
+
+def _add_entry(by_seed: dict[int, dict], entry: dict, where: str) -> None:
+    """Add one seed's entry; a seed already there takes the entry's methods if they are new."""
+    seed = entry["seed"]
+    if seed not in by_seed:
+        by_seed[seed] = {**entry, "methods": dict(entry["methods"])}
+        return
+    have = by_seed[seed]
+    both = sorted(set(have["methods"]) & set(entry["methods"]))
+    if both:
+        raise MergeError(f"{where} twice (methods {', '.join(both)} in two parts)")
+    if have["n_initial_data"] != entry["n_initial_data"]:
+        raise MergeError(f"{where}: another design size than in the other part")
+    have["methods"].update(entry["methods"])
 
 
 def _check_settings(known: dict[int, dict], entry: dict, where: str) -> None:

@@ -80,6 +80,23 @@ def test_a_seed_in_two_parts_is_refused():
         merger.merge([_part([0, 1]), _part([1, 2])], ["a", "b"])
 
 
+def _only(part: dict, methods: set[str]) -> dict:
+    part = copy.deepcopy(part)
+    for entry in part["per_seed"]["landing"]["scratch"]:
+        entry["methods"] = {k: v for k, v in entry["methods"].items() if k in methods}
+    return part
+
+
+def test_parts_with_other_methods_of_the_same_seeds_are_joined():
+    whole = _part([0, 1, 2])
+    split = [_only(_part([0, 1, 2]), {"sobol"}), _only(_part([0, 1, 2]), {"ensemble"})]
+    merged = merger.merge(split, ["a", "b"])
+    assert merged["problems"]["landing"]["scratch"]["methods"].keys() == {"sobol", "ensemble"}
+    assert merged["problems"] == whole["problems"]
+    with pytest.raises(merger.MergeError, match="other methods"):  # seed 2 lacks "ensemble"
+        merger.merge([_part([0, 1]), _only(_part([2]), {"sobol"})], ["a", "b"])
+
+
 def test_differing_settings_are_refused_but_derived_seeds_are_not():
     other = _part([1])
     entry = other["per_seed"]["landing"]["scratch"][0]
