@@ -11,7 +11,7 @@ from __future__ import annotations
 import contextlib
 import math
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -72,6 +72,10 @@ class FitInfo:
     extra: dict[str, Any] = field(default_factory=dict)
 
 
+#: ``on_epoch(epoch, net, train_loss, val_loss, xv, yv)`` of :meth:`Surrogate.fit`
+EpochCallback = Callable[[int, torch.nn.Module, float, float, torch.Tensor, torch.Tensor], None]
+
+
 class Surrogate:
     """MLP surrogate ``y_hat = f_hat(x)`` for a black-box simulation.
 
@@ -98,7 +102,15 @@ class Surrogate:
         self._scaling: tuple[torch.Tensor, ...] | None = None
 
     # --------------------------------------------------------------- training
-    def fit(self, X: np.ndarray, Y: np.ndarray, seed: int) -> Surrogate:
+    def fit(
+        self,
+        X: np.ndarray,
+        Y: np.ndarray,
+        seed: int,
+        *,
+        init: Surrogate | None = None,
+        on_epoch: EpochCallback | None = None,
+    ) -> Surrogate:
         """Train a fresh network (new random initialisation from ``seed``) on (X, Y).
 
         Parameters
@@ -109,6 +121,15 @@ class Surrogate:
             Outputs, physical units, finite.
         seed : int
             Seeds the split, the initialisation and the batch order.
+        init : Surrogate, optional
+            Start from its weights and input/output scaling (and its architecture) instead of
+            a fresh network: fine-tuning on (X, Y). The split and batch order still follow
+            ``seed``.
+        on_epoch : callable, optional
+            Called after every epoch's validation as ``on_epoch(epoch, net, train_loss,
+            val_loss, xv, yv)`` (mean batch MAE and validation MAE in standardised units, the
+            standardised validation tensors); it must not change ``net``. Training is the
+            same with or without it.
         """
         X = np.asarray(X, dtype=np.float64)
         Y = np.asarray(Y, dtype=np.float64)
@@ -117,9 +138,14 @@ class Surrogate:
         if not (np.isfinite(X).all() and np.isfinite(Y).all()):
             raise ValueError("fit needs finite X and Y (exclude failed evaluations first)")
         t0 = time.perf_counter()
+        if init is not None:
+            self.hyper = init.hyper
+            self._x_mean, self._x_std = init._x_mean, init._x_std
+            self._y_mean, self._y_std = init._y_mean, init._y_std
+        else:
+            self._x_mean, self._x_std = X.mean(0), np.maximum(X.std(0), 1e-12)
+            self._y_mean, self._y_std = Y.mean(0), np.maximum(Y.std(0), 1e-12)
         cfg, hp = self.train_config, self.hyper
-        self._x_mean, self._x_std = X.mean(0), np.maximum(X.std(0), 1e-12)
-        self._y_mean, self._y_std = Y.mean(0), np.maximum(Y.std(0), 1e-12)
         xs = (X - self._x_mean) / self._x_std
         ys = (Y - self._y_mean) / self._y_std
         rng = np.random.default_rng(seed)
@@ -131,6 +157,10 @@ class Surrogate:
             with torch.random.fork_rng(devices=[]):
                 torch.manual_seed(int(seed) % (2**63))
                 net = _mlp(X.shape[1], Y.shape[1], hp).double()
+            if init is not None:
+                with torch.no_grad():
+                    for p, q in zip(net.parameters(), init.net.parameters(), strict=True):
+                        p.copy_(q)
             xt, yt = torch.from_numpy(xs[tr_idx]), torch.from_numpy(ys[tr_idx])
             xv, yv = torch.from_numpy(xs[val_idx]), torch.from_numpy(ys[val_idx])
             opt = torch.optim.Adam(net.parameters(), lr=hp.lr, weight_decay=hp.weight_decay)
@@ -139,15 +169,20 @@ class Surrogate:
             for epoch in range(1, cfg.max_epochs + 1):
                 net.train()
                 order = torch.randperm(n_tr, generator=gen)
+                batch_losses = []
                 for start in range(0, n_tr, bs):
                     idx = order[start : start + bs]
                     opt.zero_grad(set_to_none=True)
                     loss = torch.mean(torch.abs(net(xt[idx]) - yt[idx]))
                     loss.backward()
                     opt.step()
+                    if on_epoch is not None:
+                        batch_losses.append(float(loss.detach()))
                 net.eval()
                 with torch.no_grad():
                     val = float(torch.mean(torch.abs(net(xv) - yv)))
+                    if on_epoch is not None:
+                        on_epoch(epoch, net, float(np.mean(batch_losses)), val, xv, yv)
                 if val < best - 1e-12:
                     best, best_epoch = val, epoch
                     best_state = [p.detach().clone() for p in net.parameters()]

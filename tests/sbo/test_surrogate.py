@@ -72,3 +72,33 @@ def test_import_sbo_has_no_torch_side_effects():
         "assert torch.get_num_threads() == n and torch.random.initial_seed() == s"
     )
     subprocess.run([sys.executable, "-c", code], check=True)
+
+
+def test_on_epoch_sees_every_epoch_and_leaves_the_training_unchanged():
+    X = sobol(120, np.array([[-1.0, 1.0]] * 4), 4)
+    Y = smooth(X)
+    cfg = TrainConfig(max_epochs=40, patience=6)
+    plain = Surrogate(HyperParams(), cfg).fit(X, Y, seed=5)
+    seen = []
+    watched = Surrogate(HyperParams(), cfg).fit(
+        X, Y, seed=5, on_epoch=lambda e, net, tr, val, xv, yv: seen.append((e, tr, val))
+    )
+    assert np.array_equal(plain.predict(X), watched.predict(X))
+    assert [e for e, _, _ in seen] == list(range(1, plain.info.epochs + 1))
+    assert min(v for _, _, v in seen) == pytest.approx(plain.info.val_mae_std)
+    assert all(tr > 0 for _, tr, _ in seen)
+
+
+def test_init_fine_tunes_from_a_trained_surrogate():
+    """With init the prior's settings and scaling are kept, and one epoch from its weights
+    predicts far better than one epoch from a fresh network."""
+    X = sobol(120, np.array([[-1.0, 1.0]] * 4), 6)
+    Y = smooth(X)
+    prior = Surrogate(HyperParams(width=24), TrainConfig(max_epochs=80)).fit(X, Y, seed=1)
+    one = TrainConfig(max_epochs=1, patience=1)
+    tuned = Surrogate(HyperParams(), one).fit(X[:60], Y[:60], seed=2, init=prior)
+    fresh = Surrogate(HyperParams(width=24), one).fit(X[:60], Y[:60], seed=2)
+    assert tuned.hyper == prior.hyper
+    assert np.array_equal(tuned._y_mean, prior._y_mean)
+    err = [np.abs(m.predict(X) - Y).mean() for m in (tuned, fresh)]
+    assert err[0] < 0.5 * err[1]
