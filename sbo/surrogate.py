@@ -163,35 +163,7 @@ class Surrogate:
                         p.copy_(q)
             xt, yt = torch.from_numpy(xs[tr_idx]), torch.from_numpy(ys[tr_idx])
             xv, yv = torch.from_numpy(xs[val_idx]), torch.from_numpy(ys[val_idx])
-            opt = torch.optim.Adam(net.parameters(), lr=hp.lr, weight_decay=hp.weight_decay)
-            best, best_state, best_epoch, epoch = math.inf, None, 0, 0
-            n_tr, bs = len(tr_idx), min(hp.batch_size, len(tr_idx))
-            for epoch in range(1, cfg.max_epochs + 1):
-                net.train()
-                order = torch.randperm(n_tr, generator=gen)
-                batch_losses = []
-                for start in range(0, n_tr, bs):
-                    idx = order[start : start + bs]
-                    opt.zero_grad(set_to_none=True)
-                    loss = torch.mean(torch.abs(net(xt[idx]) - yt[idx]))
-                    loss.backward()
-                    opt.step()
-                    if on_epoch is not None:
-                        batch_losses.append(float(loss.detach()))
-                net.eval()
-                with torch.no_grad():
-                    val = float(torch.mean(torch.abs(net(xv) - yv)))
-                    if on_epoch is not None:
-                        on_epoch(epoch, net, float(np.mean(batch_losses)), val, xv, yv)
-                if val < best - 1e-12:
-                    best, best_epoch = val, epoch
-                    best_state = [p.detach().clone() for p in net.parameters()]
-                elif epoch - best_epoch >= cfg.patience:
-                    break
-            if best_state is not None:
-                with torch.no_grad():
-                    for p, b in zip(net.parameters(), best_state, strict=True):
-                        p.copy_(b)
+            best, best_epoch, epoch = self._epochs(net, (xt, yt), (xv, yv), gen, on_epoch)
             with torch.no_grad():
                 err = torch.mean(torch.abs(net(xv) - yv), dim=0).numpy() * self._y_std
         net.requires_grad_(False)
@@ -203,10 +175,50 @@ class Surrogate:
             epochs=epoch,
             best_epoch=best_epoch,
             wall_s=time.perf_counter() - t0,
-            n_train=n_tr,
+            n_train=len(tr_idx),
             n_val=n_val,
         )
         return self
+
+    def _epochs(
+        self, net: torch.nn.Module, train: tuple, val: tuple, gen: torch.Generator, on_epoch
+    ) -> tuple[float, int, int]:
+        """Adam epochs with early stopping; leaves the best epoch's weights in ``net``.
+
+        Returns (best validation MAE in standardised units, best epoch, epochs run).
+        """
+        cfg, hp = self.train_config, self.hyper
+        (xt, yt), (xv, yv) = train, val
+        opt = torch.optim.Adam(net.parameters(), lr=hp.lr, weight_decay=hp.weight_decay)
+        best, best_state, best_epoch, epoch = math.inf, None, 0, 0
+        n_tr, bs = len(xt), min(hp.batch_size, len(xt))
+        for epoch in range(1, cfg.max_epochs + 1):
+            net.train()
+            order = torch.randperm(n_tr, generator=gen)
+            batch_losses = []
+            for start in range(0, n_tr, bs):
+                idx = order[start : start + bs]
+                opt.zero_grad(set_to_none=True)
+                loss = torch.mean(torch.abs(net(xt[idx]) - yt[idx]))
+                loss.backward()
+                opt.step()
+                if on_epoch is not None:
+                    batch_losses.append(float(loss.detach()))
+            net.eval()
+            with torch.no_grad():
+                val_mae = float(torch.mean(torch.abs(net(xv) - yv)))
+                if on_epoch is not None:
+                    on_epoch(epoch, net, float(np.mean(batch_losses)), val_mae, xv, yv)
+            if val_mae < best - 1e-12:
+                best, best_epoch = val_mae, epoch
+                best_state = [p.detach().clone() for p in net.parameters()]
+            elif epoch - best_epoch >= cfg.patience:
+                break
+        if best_state is not None:
+            with torch.no_grad():
+                for p, b in zip(net.parameters(), best_state, strict=True):
+                    p.copy_(b)
+        return best, best_epoch, epoch
 
     # ------------------------------------------------------------ prediction
     def _check(self) -> torch.nn.Sequential:
