@@ -86,8 +86,14 @@ class DaskEvaluator:
         self._cluster = None
         try:
             if address == "local":
-                # "retried once, then error": a task may be on one worker that dies, not two
-                with dask.config.set({"distributed.scheduler.allowed-failures": 1}):
+                # "retried once, then error": a task may be on one worker that dies, not two;
+                # worker-saturation 1.0: a worker holds only the task it runs (the scheduler
+                # keeps the queue), so a worker that dies takes no innocent queued task with it
+                settings = {
+                    "distributed.scheduler.allowed-failures": 1,
+                    "distributed.scheduler.worker-saturation": 1.0,
+                }
+                with dask.config.set(settings):
                     self._cluster = LocalCluster(
                         n_workers=self.workers,
                         threads_per_worker=1,
