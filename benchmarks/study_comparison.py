@@ -60,7 +60,7 @@ import numpy as np
 from sbo.baselines.curves import best_so_far, queries_to_reach
 from sbo.baselines.testfunctions import STUDY_PROBLEMS
 from sbo.config import LoopConfig, SearchConfig, StopConfig, TuningConfig
-from sbo.keys import NOMINAL, initial_key, is_initial_data
+from sbo.keys import NOMINAL, initial_index
 from sbo.methods import METHODS, make_method
 from sbo.store import Store, fingerprint_of
 
@@ -127,6 +127,25 @@ def loop_config(args: argparse.Namespace, n_initial: int, budget: int, seed: int
     )
 
 
+def split_records(records: list, n_initial: int) -> tuple[list, list]:
+    """(shared design, the rest as queries) of a method's key-ordered records.
+
+    The shared design is the nominal and the first ``n_initial`` design points; the queries are
+    a grown design's extra points (the adaptive rule's: they use query budget) and then the
+    method's own queries.
+    """
+    init, extra, queries = [], [], []
+    for r in records:
+        j = initial_index(r.key)
+        if r.key == NOMINAL or (j is not None and j < n_initial):
+            init.append(r)
+        elif j is not None:
+            extra.append(r)
+        else:
+            queries.append(r)
+    return init, extra + queries
+
+
 def run_seed(problem, pname, protocol, n_initial, budget, seed, args, evaluator, log) -> dict:
     """One seed of one protocol: the shared design, then every method; curves and times."""
     objective = problem.default_objective()
@@ -153,14 +172,7 @@ def run_seed(problem, pname, protocol, n_initial, budget, seed, args, evaluator,
             if len(store) > n0 and name not in starts:  # (a resumed method keeps its start)
                 starts[name] = t0_utc
                 store.put_meta("study/start_utc", starts)
-            # the shared design, then (an adaptive design's extra points and) the queries
-            shared = {NOMINAL, *(initial_key(j) for j in range(n_initial))}
-            init = [r for r in method.records if r.key in shared]
-            extra = sorted(
-                (r for r in method.records if is_initial_data(r.key) and r.key not in shared),
-                key=lambda r: r.key,
-            )
-            queries = extra + [r for r in method.records if not is_initial_data(r.key)]
+            init, queries = split_records(method.records, n_initial)
             init_best = min((method.loss(r) for r in init), default=math.inf)
             curve = best_so_far(init_best, [method.loss(r) for r in queries][:budget], budget)
             sim_s = sum(r.wall_s for r in queries)
@@ -246,7 +258,12 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     a("--protocols", default="paper,scratch")
     a("--seeds", type=int, default=10)
     a("--analytic-seeds", type=int, default=None, help="seeds of the non-landing problems")
-    a("--seed-list", default=None, help="seeds to run, e.g. 5-9 or 0,3 (overrides the counts)")
+    a(
+        "--seed-list",
+        type=parse_seed_list,
+        default=None,
+        help="seeds to run, e.g. 5-9 or 0,3 (overrides the counts)",
+    )
     known = [*METHODS, *VARIANTS]
     a("--methods", default=",".join(DEFAULT_METHODS), help="comma list of " + ",".join(known))
     a("--paper-initial", type=int, default=400)
@@ -276,15 +293,18 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
             print("study: HEBO not installed, left out", file=sys.stderr)
             args.methods.remove("hebo")
     args.out = Path(args.out)
-    args.seed_list = parse_seed_list(args.seed_list) if args.seed_list else None
     return args
 
 
 def parse_seed_list(text: str) -> list[int]:
-    """``"5-9"`` -> [5, 6, 7, 8, 9]; ``"0,3,7-8"`` -> [0, 3, 7, 8]."""
+    """``"5-9"`` -> [5, 6, 7, 8, 9]; ``"0,3,7-8"`` -> [0, 3, 7, 8] (argparse type)."""
     seeds: list[int] = []
     for part in text.split(","):
         lo, _, hi = part.partition("-")
+        if not lo.isdigit() or not (hi or lo).isdigit() or int(hi or lo) < int(lo):
+            raise argparse.ArgumentTypeError(
+                f"bad seed list {text!r}: use seeds >= 0 and ranges lo-hi, e.g. 5-9 or 0,3,7-8"
+            )
         seeds.extend(range(int(lo), int(hi or lo) + 1))
     return sorted(set(seeds))
 

@@ -123,3 +123,13 @@ def test_cli_reports_a_bad_part_in_one_line(tmp_path, capsys):
         merger.main([str(bad), "--json", str(tmp_path / "m.json")])
     assert exc.value.code == 2
     assert "no per_seed block" in capsys.readouterr().err
+
+
+def test_seed_list_parses_ranges_and_refuses_nonsense():
+    import argparse
+
+    assert study.parse_seed_list("0,3,7-8") == [0, 3, 7, 8]
+    assert study.parse_seed_list("5-9,5") == [5, 6, 7, 8, 9]
+    for bad in ("5-3", "a", "-1", "1,,2"):
+        with pytest.raises(argparse.ArgumentTypeError, match="bad seed list"):
+            study.parse_seed_list(bad)
