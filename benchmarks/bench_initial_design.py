@@ -28,11 +28,11 @@ from typing import Any
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from study_comparison import build_problem, levels_of  # noqa: E402
+from study_comparison import build_problem, levels_of, split_records  # noqa: E402
 
 from sbo.baselines.curves import best_so_far, queries_to_reach  # noqa: E402
 from sbo.config import LoopConfig, StopConfig, TuningConfig  # noqa: E402
-from sbo.keys import NOMINAL  # noqa: E402
+from sbo.keys import is_initial_data  # noqa: E402
 from sbo.methods import make_method  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -60,15 +60,11 @@ def run_rule(problem: Any, rule: str, seed: int, budget: int) -> dict[str, Any]:
     t0 = time.perf_counter()
     method = make_method("ensemble", problem, config=cfg, options=options)
     res = method.run()
-    recs = method.records  # key order: ensemble/... < initial/... < nominal
-    design = sorted((r for r in recs if r.key.startswith("initial/")), key=lambda r: r.key)
-    queries = [r for r in recs if r.key.startswith("ensemble/")]
-    nominal = [r for r in recs if r.key == NOMINAL]
-    losses = [method.loss(r) for r in (*design, *queries)]
-    curve = best_so_far(method.loss(nominal[0]), losses, total - 1)
+    nominal, rest = split_records(method.records, 0)  # every design point counts from here
+    curve = best_so_far(method.loss(nominal[0]), [method.loss(r) for r in rest], total - 1)
     return {
         "curve": curve.tolist(),
-        "n_design": 1 + len(design),
+        "n_design": sum(is_initial_data(r.key) for r in method.records),
         "oob_error": (res.extra.get("initial_design") or {}).get("oob_error"),
         "wall_s": time.perf_counter() - t0,
     }

@@ -64,7 +64,7 @@ def merge(parts: list[dict], names: list[str]) -> dict[str, Any]:
     for (pname, protocol), by_seed in seeds.items():
         entries = [by_seed[s] for s in sorted(by_seed)]
         for entry in entries[1:]:
-            _check_settings({0: entries[0]}, entry, f"{pname}/{protocol}")
+            _check_settings(entries[0], entry, f"{pname}/{protocol}")
         b = blocks[(pname, protocol)]
         problems.setdefault(pname, {})[protocol] = summarize(
             entries, protocol, b["levels"], b["budget"], pname
@@ -114,10 +114,7 @@ def _add_entry(by_seed: dict[int, dict], entry: dict, where: str) -> None:
     have["methods"].update(entry["methods"])
 
 
-def _check_settings(known: dict[int, dict], entry: dict, where: str) -> None:
-    if not known:
-        return
-    ref = next(iter(known.values()))
+def _check_settings(ref: dict, entry: dict, where: str) -> None:
     if set(ref["methods"]) != set(entry["methods"]):
         raise MergeError(f"{where}: seed {entry['seed']} has other methods than seed {ref['seed']}")
     if ref["n_initial_data"] != entry["n_initial_data"]:

@@ -40,7 +40,7 @@ ORDER = (
 
 
 def _colour(name: str, names: list[str]) -> str:
-    known = [n for n in ORDER] + sorted(n for n in names if n not in ORDER)
+    known = list(ORDER) + sorted(n for n in names if n not in ORDER)
     return f"C{known.index(name) % 10}"
 
 

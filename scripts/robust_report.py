@@ -109,10 +109,10 @@ def _compare(doc: dict) -> list[str]:
         )
     for target in ("loss", "stats"):
         sel = [r for r in rows if r["target"] == target]
-        best = sum(r["best_robust_loss"] for r in sel) / len(sel)
+        best = _mean([r["best_robust_loss"] for r in sel])
         held = [r["heldout"]["cvar90"] for r in sel if r.get("heldout")]
         p99 = [r["heldout"]["p99"] for r in sel if r.get("heldout")]
-        hs = f"{sum(held) / len(held):.3g} | {sum(p99) / len(p99):.3g}" if held else "– | –"
+        hs = f"{_mean(held):.3g} | {_mean(p99):.3g}" if held else "– | –"
         out.append(f"| **`{target}` mean** | | {best:.3g} | | {hs} | |")
     return out
 

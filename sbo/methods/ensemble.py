@@ -72,6 +72,7 @@ class EnsembleMethod(Loop):
         self.q = self.options.batch
         self.queries_per_iteration = self.q
         self.query_prefix = ensemble_prefix(self.q)
+        self._design_errors: dict[int, float] = {}  # out-of-bag error by design size
         super().__init__(problem, objective, config, **kwargs)
         if self.config.failure_policy == "penalty":
             raise ValueError("method 'ensemble' takes failure_policy classifier or exclude")
@@ -127,7 +128,7 @@ class EnsembleMethod(Loop):
 
     def _design_error(self, n: int) -> float:
         """Out-of-bag error of the ensemble on the nominal and the first ``n`` design points."""
-        cache = self.__dict__.setdefault("_design_errors", {})
+        cache = self._design_errors
         if n not in cache:
             keys = [NOMINAL, *(initial_key(j) for j in range(n))]
             ok = [self._records[k] for k in keys if k in self._records and self._records[k].ok]
