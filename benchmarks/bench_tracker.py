@@ -73,7 +73,9 @@ def gusts(flights: int, turbulence: str) -> dict:
     still = twin.fly(ref)
     rows = []
     for seed in tqdm(range(flights), desc=f"{turbulence} turbulence", leave=False):
-        td = twin.fly(ref, disturbances=twin.Disturbances(turbulence=turbulence, seed=seed), log=True)
+        td = twin.fly(
+            ref, disturbances=twin.Disturbances(turbulence=turbulence, seed=seed), log=True
+        )
         row = {"seed": seed, "status": td.status, "sink_rate_fps": td.sink_rate_fps}
         if np.isfinite(td.time_s) and np.isfinite(td.sink_rate_fps):
             row.update(_window_features(td))
@@ -149,7 +151,9 @@ def step(kns: list[float]) -> dict:
             keas0 = float(np.interp(t0, t, stepped["keas"]))
             frac = []
             for dt in STEP_TIMES_S:
-                d = np.interp(t0 + dt, t, stepped["nz_g"]) - np.interp(t0 + dt, base["t_s"], base["nz_g"])
+                d = np.interp(t0 + dt, t, stepped["nz_g"]) - np.interp(
+                    t0 + dt, base["t_s"], base["nz_g"]
+                )
                 frac.append(float(d / STEP_G))
             out[f"K_N={kn:g} h={height:g}ft"] = {
                 "K_N": kn,
@@ -181,7 +185,9 @@ def main(argv: list[str] | None = None) -> dict:
         print(f"| still-air sink rate, ft/s | {res['still_air_sink_fps']:.2f} |")
         for k, v in res["sink_fps"].items():
             print(f"| sink rate {k}, ft/s | {v:.2f} |")
-        print(f"| KEAS lost in the last 1.5 s | {res['keas_lost_mean']:.1f} ± {res['keas_lost_std']:.1f} |")
+        print(
+            f"| KEAS lost in the last 1.5 s | {res['keas_lost_mean']:.1f} ± {res['keas_lost_std']:.1f} |"
+        )
         for k, v in res["spearman_rho_with_sink"].items():
             print(f"| Spearman rho(sink, {k}) | {v:+.2f} |")
     else:
