@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test test-slow bench bench-study lint format clean
+.PHONY: demo test test-slow bench bench-comparison bench-study lint format clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PY) -m venv $(VENV)
@@ -34,7 +34,15 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_memory.py
 	$(BIN)/python benchmarks/bench_montecarlo.py
 
-# Sample efficiency: ours vs Sobol, BoTorch, CMA-ES, 10 seeds (about 17 minutes on 2 cores).
+# Every method of the product on the landing problem, both protocols (paper: 400-point design +
+# 30 queries; scratch: 28 + 100), 10 seeds: docs/benchmarks.md "Landing problem, ... 10 seeds".
+# Many hours on 2 cores (HEBO is left out unless installed, docs/benchmarks.md); resumes from
+# runs/study. Writes runs/study/comparison.json (the published one: docs/results/comparison.json).
+bench-comparison: $(STAMP)
+	OMP_NUM_THREADS=1 MKL_NUM_THREADS=1 $(BIN)/python benchmarks/study_comparison.py --problems landing --workers 2 --out runs/study --json runs/study/comparison.json
+
+# The first sample-efficiency study (4 methods, 10 seeds, about 17 minutes on 2 cores; its figures
+# in docs/benchmarks.md are stale for today's twin and box, kept as a record).
 bench-study: $(STAMP)
 	$(BIN)/python benchmarks/bench_sample_efficiency.py --seeds 10 --initial 400 --iterations 30 --out runs/sample_efficiency/landing-10
 
