@@ -36,6 +36,7 @@ ORDER = (
     "botorch",
     "cmaes",
     "hebo",
+    "hebo-constrained",
 )
 
 

@@ -286,12 +286,13 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     )
     if bad:
         p.error(f"unknown method/protocol {bad}")
-    if "hebo" in args.methods:
+    hebos = [m for m in args.methods if m.startswith("hebo")]
+    if hebos:
         from sbo.baselines.hebo_search import hebo_available
 
         if not hebo_available():
-            print("study: HEBO not installed, left out", file=sys.stderr)
-            args.methods.remove("hebo")
+            print(f"study: HEBO not installed, {', '.join(hebos)} left out", file=sys.stderr)
+            args.methods = [m for m in args.methods if m not in hebos]
     args.out = Path(args.out)
     return args
 

@@ -26,7 +26,7 @@ from sbo.baselines.common import (
     to_physical,
     to_unit,
 )
-from sbo.baselines.hebo_search import HEBOSearch
+from sbo.baselines.hebo_search import HEBOConstrained, HEBOSearch
 from sbo.baselines.sobol_search import SobolSearch
 from sbo.keys import baseline_key
 
@@ -38,6 +38,7 @@ __all__ = [
     "BoTorchGP",
     "CMAESResample",
     "CMAESSearch",
+    "HEBOConstrained",
     "HEBOSearch",
     "SobolSearch",
     "baseline_key",

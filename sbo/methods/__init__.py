@@ -25,6 +25,7 @@ method                   what
 ``cmaes``                CMA-ES, sigma0 0.05, failures ranked last (the old baseline)
 ``cmaes-resample``       CMA-ES, failed candidates resampled, sigma0 from a measured sweep
 ``hebo``                 HEBO (optional extra ``hebo``), failures get the worst loss
+``hebo-constrained``     HEBO on the successful points, its candidates screened by p(ok | x)
 =======================  =====================================================================
 
 A baseline's options come from the ``[method]`` table of the config (e.g. ``sigma0 = 0.1``);
@@ -73,6 +74,7 @@ def _cls(name: str) -> Callable[..., Any]:
         "cmaes": b.CMAESSearch,
         "cmaes-resample": b.CMAESResample,
         "hebo": b.HEBOSearch,
+        "hebo-constrained": b.HEBOConstrained,
     }[name]
 
 
@@ -88,11 +90,12 @@ METHODS: dict[str, str] = {
     "cmaes": "CMA-ES, sigma0 0.05, failures ranked last",
     "cmaes-resample": "CMA-ES, failed candidates resampled",
     "hebo": "HEBO (optional extra), failures get the worst loss",
+    "hebo-constrained": "HEBO on the successful points, candidates screened by p(ok|x)",
 }
 
 #: The seed purpose of each baseline (the old baselines keep the benchmark's, so that their
 #: numbers reproduce).
-_SEED_PURPOSE = {"botorch-exclude": "baseline/botorch"}
+_SEED_PURPOSE = {"botorch-exclude": "baseline/botorch", "hebo-constrained": "baseline/hebo"}
 
 
 def baseline_seed(name: str, config: LoopConfig) -> dict[str, Any]:
@@ -125,12 +128,12 @@ def make_baseline_for(
     if name == "botorch-composite":
         kw["objective"] = objective
     kw.update(options or {})
-    if name == "hebo":
+    if name.startswith("hebo"):
         from sbo.baselines.hebo_search import hebo_available
 
         if not hebo_available():
             raise ValueError(
-                "method 'hebo' needs the HEBO package (see docs/benchmarks.md, 'HEBO')"
+                f"method {name!r} needs the HEBO package (see docs/benchmarks.md, 'HEBO')"
             )
     seed = kw.pop("seed")
     try:

@@ -26,11 +26,11 @@ FAST = {
 }
 #: (the ensemble's tests: tests/sbo/test_methods_ensemble.py)
 BASELINES = [m for m in METHODS if m not in ("surrogate", "ensemble")]
-CHEAP = [m for m in BASELINES if m != "hebo"]  # HEBO: ~5 s per proposal
+CHEAP = [m for m in BASELINES if not m.startswith("hebo")]  # HEBO: ~5 s per proposal
 
 
 def hebo_or_skip(name):
-    if name == "hebo":
+    if name.startswith("hebo"):
         pytest.importorskip("hebo", reason="optional extra 'hebo' not installed")
 
 
@@ -70,7 +70,7 @@ def config(n_initial, budget, seed=0):
 def test_every_method_runs_through_the_cli(tmp_path, name):
     hebo_or_skip(name)
     out = tmp_path / "o"
-    budget = 2 if name == "hebo" else 4
+    budget = 2 if name.startswith("hebo") else 4
     argv = ["--problem", "quadratic", "--method", name, "--initial", "8", "--quiet"]
     argv += ["--iterations", str(budget), "--config", toml(tmp_path, name), "--out", str(out)]
     assert main(argv) == 0
@@ -151,6 +151,7 @@ def in_failing_region(records, margin=0.0):
         ("botorch-composite", 0.125),
         ("cmaes-resample", 0.25),
         ("surrogate", 0.125),
+        pytest.param("hebo-constrained", 0.25, marks=pytest.mark.slow),
     ],
 )
 def test_failure_aware_methods_stop_proposing_in_the_failing_region(name, max_share):
@@ -158,6 +159,7 @@ def test_failure_aware_methods_stop_proposing_in_the_failing_region(name, max_sh
     of the later proposals that go into it by more than 0.1 (5 % of the box width) stays low;
     Sobol search, blind to failures, puts ~25 % of its points there. (Proposals just past the
     edge are the methods refining the boundary next to the optimum, as they should.)"""
+    hebo_or_skip(name)
     p = HalfPlane()
     cfg = config(10, 16).replace(search=SearchConfig(starts=16, steps=60))
     method = make_method(name, p, config=cfg, options=FAST.get(name))
@@ -180,6 +182,28 @@ def test_constrained_botorch_improves_next_to_a_failing_half_plane():
     assert res.best.loss < 0.5 * initial_best
     assert res.best.loss < 0.01  # (x - optimum)^2 < 0.01: within 0.1 of it
     assert res.best.key.startswith(baseline_prefix("botorch-constrained"))
+
+
+def test_constrained_hebo_is_hebo_until_a_failure_is_seen():
+    """Same data and seed: without failures hebo-constrained proposes exactly what hebo does."""
+    pytest.importorskip("hebo", reason="optional extra 'hebo' not installed")
+    p, cfg = Quadratic(), config(8, 2, seed=1)
+    got = {}
+    for name in ("hebo", "hebo-constrained"):
+        method = make_method(name, p, config=cfg)
+        method.run()
+        got[name] = [r.inputs for r in method.records if not is_initial_data(r.key)]
+    assert len(got["hebo"]) == 2 and got["hebo"] == got["hebo-constrained"]
+
+
+def test_constrained_hebo_options_are_checked():
+    pytest.importorskip("hebo", reason="optional extra 'hebo' not installed")
+    from sbo.baselines import HEBOConstrained
+
+    with pytest.raises(ValueError, match="candidates"):
+        HEBOConstrained(2, 0, candidates=1)
+    with pytest.raises(ValueError, match="p_min"):
+        HEBOConstrained(2, 0, p_min=1.0)
 
 
 def test_cmaes_resample_replaces_failed_candidates():

@@ -36,7 +36,7 @@ OPTIONS = {
 }
 #: HEBO takes ~5 s per proposal; the legacy variants (botorch, botorch-exclude, cmaes) share
 #: their resume path with botorch-constrained and cmaes-resample: their kill tests are slow-suite
-_SLOW = ("hebo", "botorch", "botorch-exclude", "cmaes")
+_SLOW = ("hebo", "hebo-constrained", "botorch", "botorch-exclude", "cmaes")
 NAMES = [
     pytest.param(m, marks=pytest.mark.slow) if m in _SLOW else m
     for m in METHODS
@@ -109,7 +109,7 @@ def kill_9_when(cmd, out, env, query_like, ready, poll_s):
 
 @pytest.mark.parametrize("name", NAMES)
 def test_kill_9_then_resume_equals_uninterrupted(tmp_path, monkeypatch, name):
-    if name == "hebo":
+    if name.startswith("hebo"):
         pytest.importorskip("hebo")
     cfg = write_config(tmp_path, name, OPTIONS.get(name, ""))
     args = ["--config", str(cfg), "--initial", "6", "--iterations", "6"]
