@@ -79,7 +79,6 @@ class BoTorchConstrained(BoTorchGP):
         if not (feasibility_weight >= 0):
             raise ValueError(f"feasibility_weight must be >= 0, got {feasibility_weight}")
         self.feasibility_weight = float(feasibility_weight)
-        self.p_ok_at_last_proposal: float | None = None
 
     def settings(self) -> dict:
         s = super().settings()

@@ -138,7 +138,6 @@ class HEBOConstrained(HEBOSearch):
             raise ValueError(f"HEBOConstrained.p_min must be in (0, 1), got {p_min}")
         self.candidates = int(candidates)
         self.p_min = float(p_min)
-        self.p_ok_at_last_proposal: float | None = None
 
     def settings(self) -> dict:
         s = super().settings()
@@ -159,12 +158,10 @@ class HEBOConstrained(HEBOSearch):
             self.U, ok, derive_seed(self.seed, self.iteration, "feasibility"), self.threads
         )
         if feas is None:  # no failure seen (or nothing but failures): plain HEBO
-            self.p_ok_at_last_proposal = None
             return super()._propose()
         cand = self._suggest(self.U[ok], self.losses[ok], self.candidates)
         p = feas.probability(cand)
         eligible = np.flatnonzero(p >= self.p_min)
         rng = np.random.default_rng(derive_seed(self.seed, self.iteration, "hebo-screen"))
         i = int(rng.choice(eligible)) if len(eligible) else int(np.argmax(p))
-        self.p_ok_at_last_proposal = float(p[i])
         return cand[i]
