@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 from pathlib import Path
 
@@ -110,21 +111,17 @@ def _stepped_tracker(height_ft: float):
     from twin.guidance import Tracker
 
     class StepTracker(Tracker):
-        step_t_s: float | None = None
+        stepped = False  # set at the first cycle at or below height_ft, then kept
 
         def _path_dnz(self, phase, i, f, x_ft, h_ft, hdot_fps, vg_fps, vt_fps):
             dnz = super()._path_dnz(phase, i, f, x_ft, h_ft, hdot_fps, vg_fps, vt_fps)
-            if self.step_t_s is None and h_ft <= height_ft:
-                self.step_t_s = 0.0
-            if self.step_t_s is not None:
-                self.step_t_s += self.dt
-                dnz += STEP_G
-            return dnz
+            self.stepped = self.stepped or h_ft <= height_ft
+            return dnz + STEP_G if self.stepped else dnz
 
     return StepTracker
 
 
-def _fly_with(tracker_cls, kn: float):
+def _fly_with(ref, tracker_cls, kn: float):
     import twin
     import twin.flight as flight
     import twin.guidance as guidance
@@ -132,7 +129,7 @@ def _fly_with(tracker_cls, kn: float):
     saved = flight.Tracker, guidance.K_N
     flight.Tracker, guidance.K_N = tracker_cls, kn
     try:
-        return twin.fly(_reference(), log=True)
+        return twin.fly(ref, log=True)
     finally:
         flight.Tracker, guidance.K_N = saved
 
@@ -141,11 +138,12 @@ def step(kns: list[float]) -> dict:
     """Load-factor step responses (fraction of the step) per K_N and trigger height."""
     from twin.guidance import Tracker
 
+    ref = _reference()
     out: dict[str, dict] = {}
     for kn in kns:
-        base = _fly_with(Tracker, kn).log
+        base = _fly_with(ref, Tracker, kn).log
         for height in STEP_HEIGHTS_FT:
-            stepped = _fly_with(_stepped_tracker(height), kn).log
+            stepped = _fly_with(ref, _stepped_tracker(height), kn).log
             t, h = stepped["t_s"], stepped["h_ft"]
             t0 = float(t[np.argmax(h <= height)])  # the first cycle at or below the height
             keas0 = float(np.interp(t0, t, stepped["keas"]))
@@ -164,6 +162,19 @@ def step(kns: list[float]) -> dict:
     return out
 
 
+def _gains(text: str) -> list[float]:
+    """``"0.1,0.2"`` -> [0.1, 0.2] (argparse type: every K_N a finite number > 0)."""
+    try:
+        kns = [float(x) for x in text.split(",")]
+    except ValueError:
+        kns = []
+    if not kns or not all(0 < k < math.inf for k in kns):
+        raise argparse.ArgumentTypeError(
+            f"bad K_N list {text!r}: comma-separated gains > 0 (rad/s per g), e.g. 0.1,0.2"
+        )
+    return kns
+
+
 def main(argv: list[str] | None = None) -> dict:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     sub = ap.add_subparsers(dest="what", required=True)
@@ -172,7 +183,9 @@ def main(argv: list[str] | None = None) -> dict:
     g.add_argument("--turbulence", default="moderate", choices=("light", "moderate", "severe"))
     g.add_argument("--json", default=None)
     s = sub.add_parser("step")
-    s.add_argument("--kn", default="0.10,0.20,0.35", help="comma list of K_N, rad/s per g")
+    s.add_argument(
+        "--kn", type=_gains, default="0.10,0.20,0.35", help="comma list of K_N > 0, rad/s per g"
+    )
     s.add_argument("--json", default=None)
     args = ap.parse_args(argv)
     if args.what == "gusts":
@@ -191,8 +204,7 @@ def main(argv: list[str] | None = None) -> dict:
         for k, v in res["spearman_rho_with_sink"].items():
             print(f"| Spearman rho(sink, {k}) | {v:+.2f} |")
     else:
-        kns = [float(x) for x in args.kn.split(",") if x]
-        res = step(kns)
+        res = step(args.kn)
         head = " | ".join(f"{x:g} s" for x in STEP_TIMES_S)
         print(f"+{STEP_G:g} g step response of the CG load factor, fraction of the step\n")
         print(f"| K_N | at | KEAS | {head} |\n|---|---|---:|" + "---:|" * len(STEP_TIMES_S))
