@@ -12,8 +12,9 @@ Parts may also hold other methods of the same seeds (e.g. a slow method run late
 stores); a seed's methods are then joined. It refuses parts that disagree: the same method of a
 (problem, protocol, seed) twice, a seed without every method the others have, a method's settings,
 budget, design size or levels differing between parts, or a different simulation version. Each
-part's commit, clean flag, seeds and command are kept under ``"parts"``; ``"git"`` is the first
-part's, and ``"commits_differ"`` says whether the parts ran at different commits (then the docs
+part's commit, clean flag, seeds and command are kept under ``"parts"`` (a part that is itself a
+merged study contributes the parts it was merged from, marked ``"merged_in"``, so a published
+study can take a later part without its original files); ``"git"`` is the first part's, and ``"commits_differ"`` says whether the parts ran at different commits (then the docs
 must say that the measured code is the same at those commits).
 """
 
@@ -71,32 +72,39 @@ def merge(parts: list[dict], names: list[str]) -> dict[str, Any]:
         )
         per_seed_out.setdefault(pname, {})[protocol] = entries
     first = next(iter(parts[0]["problems"]))
-    commits = [p["git"]["commit"] for p in parts]
+    provenance = [leaf for p, name in zip(parts, names, strict=True) for leaf in _leaves(p, name)]
     return {
         "protocols": problems[first],
         "problems": problems,
         "per_seed": per_seed_out,
-        "git": parts[0]["git"],
-        "commits_differ": len(set(commits)) > 1,
-        "parts": [
-            {
-                "file": name,
-                "git": p["git"],
-                "command": p.get("command"),
-                "date_utc": p.get("date_utc"),
-                "wall_s_total": p.get("wall_s_total"),
-                "seeds": {
-                    pn: {pr: [e["seed"] for e in es] for pr, es in protos.items()}
-                    for pn, protos in p["per_seed"].items()
-                },
-            }
-            for p, name in zip(parts, names, strict=True)
-        ],
+        "git": provenance[0]["git"],
+        "commits_differ": len({leaf["git"]["commit"] for leaf in provenance}) > 1,
+        "parts": provenance,
         "simulation_version": next(iter(versions), None),
         "command": "python benchmarks/merge_comparison.py " + " ".join(names),
         "date_utc": max(str(p.get("date_utc", "")) for p in parts),
-        "wall_s_total": sum(float(p.get("wall_s_total") or 0.0) for p in parts),
+        "wall_s_total": sum(float(leaf.get("wall_s_total") or 0.0) for leaf in provenance),
     }
+
+
+def _leaves(part: dict, name: str) -> list[dict]:
+    """A part's provenance: itself, or, for an earlier merge, the parts it was merged from."""
+    if "parts" in part:
+        return [{**leaf, "merged_in": name} for leaf in part["parts"]]
+    seeds = {
+        pn: {pr: [e["seed"] for e in es] for pr, es in protos.items()}
+        for pn, protos in part["per_seed"].items()
+    }
+    return [
+        {
+            "file": name,
+            "git": part["git"],
+            "command": part.get("command"),
+            "date_utc": part.get("date_utc"),
+            "wall_s_total": part.get("wall_s_total"),
+            "seeds": seeds,
+        }
+    ]
 
 
 def _add_entry(by_seed: dict[int, dict], entry: dict, where: str) -> None:

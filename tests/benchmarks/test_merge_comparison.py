@@ -75,6 +75,19 @@ def test_parts_at_two_commits_are_flagged():
     assert [p["git"]["commit"] for p in merged["parts"]] == ["abc", "def"]
 
 
+def test_a_merged_study_takes_a_later_part_and_keeps_its_provenance():
+    earlier = merger.merge([_part([0]), _part([1], commit="def")], ["a.json", "b.json"])
+    later = _only(_part([0, 1], commit="ghi"), {"ensemble"})
+    merged = merger.merge([_only(earlier, {"sobol"}), later], ["docs/comparison.json", "c.json"])
+    whole = _part([0, 1])
+    assert merged["problems"] == whole["problems"]
+    assert [p["file"] for p in merged["parts"]] == ["a.json", "b.json", "c.json"]
+    assert [p.get("merged_in") for p in merged["parts"]] == ["docs/comparison.json"] * 2 + [None]
+    assert [p["git"]["commit"] for p in merged["parts"]] == ["abc", "def", "ghi"]
+    assert merged["commits_differ"] is True
+    assert merged["wall_s_total"] == 30.0
+
+
 def test_a_seed_in_two_parts_is_refused():
     with pytest.raises(merger.MergeError, match="seed 1 twice"):
         merger.merge([_part([0, 1]), _part([1, 2])], ["a", "b"])
