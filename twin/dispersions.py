@@ -45,7 +45,7 @@ from twin.dispersion_sources import (
     DispersionsError,
     Source,
 )
-from twin.disturbances import Disturbances, Gust, SensorErrors
+from twin.disturbances import TURBULENCE_SEEDS, Disturbances, Gust, SensorErrors
 from twin.vehicle import Vehicle
 
 __all__ = [
@@ -227,6 +227,7 @@ class Dispersions:
         rng = np.random.Generator(np.random.PCG64(seq))
         values = {name: self.sources[name].sample(rng) for name in DEFAULT_SOURCES}
         turb_seed, noise_seed = (int(s) for s in seq.generate_state(2) % (2**31 - 1))
+        turb_seed %= TURBULENCE_SEEDS  # 2**31 - 2 (odds 5e-10) -> 0: the same JSBSim seed
         return Draw(
             seed=int(seed),
             index=int(index),

@@ -10,13 +10,42 @@ from twin.day import Gust, SensorErrors
 from twin.flex import FlexParams
 from twin.slosh import SloshParams
 
-__all__ = ["Disturbances", "Gust", "SensorErrors", "TURBULENCE_LEVELS", "TURBULENCE_WIND_20FT_KT"]
+__all__ = [
+    "Disturbances",
+    "Gust",
+    "SensorErrors",
+    "TURBULENCE_LEVELS",
+    "TURBULENCE_SEEDS",
+    "TURBULENCE_WIND_20FT_KT",
+    "jsbsim_seed",
+]
 
 #: Turbulence levels -> JSBSim MIL-F-8785C/MIL-HDBK-1797 (Tustin) probability-of-exceedance index
 #: (3 = 1e-2 light, 4 = 1e-3 moderate, 6 = 1e-5 severe).
 TURBULENCE_LEVELS = {"none": 0, "light": 3, "moderate": 4, "severe": 6}
 #: Wind speed at 20 ft AGL that sets the low-altitude turbulence intensity, kt: MIL-F-8785C
 #: (3.7.2.1) and MIL-HDBK-1797 light / moderate / severe, W20 = 15 / 30 / 45 kt (full intensity).
+#: Number of distinct turbulence seeds: ``seed`` is in ``[0, TURBULENCE_SEEDS)``. JSBSim's
+#: generator is a minimal-standard linear congruential engine modulo 2**31 - 1, which takes a
+#: seed modulo 2**31 - 1 and a seed of 0 as 1 (so 0, 1 and 2**31 - 1 gave the same turbulence);
+#: it has 2**31 - 2 distinct seeds, 1 .. 2**31 - 2.
+TURBULENCE_SEEDS = 2**31 - 2
+
+
+def jsbsim_seed(seed: int) -> int:
+    """JSBSim's ``simulation/randomseed`` for a turbulence seed in ``[0, TURBULENCE_SEEDS)``.
+
+    One to one: every seed from 1 is passed on unchanged, and 0, which JSBSim would take as 1,
+    becomes 2**31 - 2, the one JSBSim seed no other ``seed`` reaches.
+
+    Examples
+    --------
+    >>> jsbsim_seed(0), jsbsim_seed(1), jsbsim_seed(TURBULENCE_SEEDS - 1)
+    (2147483646, 1, 2147483645)
+    """
+    return seed if seed else TURBULENCE_SEEDS
+
+
 TURBULENCE_WIND_20FT_KT = {"none": 0.0, "light": 15.0, "moderate": 30.0, "severe": 45.0}
 _WIND_MAX_KT = 40.0
 #: The wind profile w(h) = w20 (h / 20 ft)^p holds above this height (top of the surface layer).
@@ -40,7 +69,8 @@ class Disturbances:
     turbulence : str
         ``"none"``, ``"light"``, ``"moderate"`` or ``"severe"`` (JSBSim Tustin turbulence).
     seed : int
-        Random seed of the turbulence (0 <= seed < 2**31).
+        Random seed of the turbulence (0 <= seed < 2**31 - 2, :data:`TURBULENCE_SEEDS`; each
+        gives its own turbulence, :func:`jsbsim_seed`).
     flex_params, slosh_params : FlexParams, SloshParams
         Mode parameters.
     wind_shear_exponent : float
@@ -100,9 +130,9 @@ class Disturbances:
         if (
             not isinstance(self.seed, int)
             or isinstance(self.seed, bool)
-            or not (0 <= self.seed < 2**31)
+            or not (0 <= self.seed < TURBULENCE_SEEDS)
         ):
-            raise ValueError(f"seed={self.seed!r} is out of range [0, 2**31)")
+            raise ValueError(f"seed={self.seed!r} is out of range [0, 2**31 - 2)")
 
     def _check_day(self) -> None:
         checks = {"wind_shear_exponent": (0.0, 0.5), "delta_t_r": (-60.0, 60.0)}

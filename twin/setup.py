@@ -25,7 +25,7 @@ from twin.constants import (
     ModelGeometry,
     model_geometry,
 )
-from twin.disturbances import TURBULENCE_LEVELS, Disturbances
+from twin.disturbances import TURBULENCE_LEVELS, Disturbances, jsbsim_seed
 from twin.flex import FlexMode
 from twin.runway import Runway
 from twin.slosh import Slosh
@@ -223,7 +223,7 @@ class FlightSetup:
         if v.cg_dx_in != 0.0 or v.cg_dz_in != 0.0:
             self._shift_cg(fdm, v.cg_dx_in, v.cg_dz_in)
         d = self.dist
-        fdm["simulation/randomseed"] = d.seed
+        fdm["simulation/randomseed"] = jsbsim_seed(d.seed)
         if d.delta_t_r != 0.0:
             fdm["atmosphere/delta-T"] = d.delta_t_r
         sev = TURBULENCE_LEVELS[d.turbulence]

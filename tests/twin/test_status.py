@@ -124,6 +124,23 @@ def test_deterministic_and_seeded():
     assert da != dc
 
 
+def test_every_turbulence_seed_is_its_own_turbulence():
+    # JSBSim takes seed 0 as 1 (and seeds modulo 2**31 - 1): 0 and 1 flew the same turbulence
+    from twin.disturbances import TURBULENCE_SEEDS, jsbsim_seed
+
+    ref = nominal_reference()
+    seeds = (0, 1, TURBULENCE_SEEDS - 1)
+    sinks = [
+        twin.fly(ref, disturbances=twin.Disturbances(turbulence="moderate", seed=s)).sink_rate_fps
+        for s in seeds
+    ]
+    assert len(set(sinks)) == 3, sinks
+    assert len({jsbsim_seed(s) for s in (*seeds, 2, TURBULENCE_SEEDS - 2)}) == 5
+    assert all(1 <= jsbsim_seed(s) <= 2**31 - 2 for s in (*seeds, 2))
+    with pytest.raises(ValueError, match=r"seed=2147483646 is out of range \[0, 2\*\*31 - 2\)"):
+        twin.Disturbances(turbulence="moderate", seed=TURBULENCE_SEEDS)
+
+
 @settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(
     drag=st.floats(0.5, 1.5),
@@ -132,7 +149,7 @@ def test_deterministic_and_seeded():
     weight=st.one_of(st.none(), st.floats(180_000, 250_000)),
     wind=st.floats(-40, 40),
     turbulence=st.sampled_from(["none", "light", "moderate", "severe"]),
-    seed=st.integers(0, 2**31 - 1),
+    seed=st.integers(0, 2**31 - 3),
 )
 def test_fly_never_raises(drag, lift, pitch_moment, weight, wind, turbulence, seed):
     v = twin.Vehicle(drag=drag, lift=lift, pitch_moment=pitch_moment, weight_lb=weight)
