@@ -88,6 +88,13 @@ K_R = 1.0  # deg rudder per deg/s
 K_BETA = 1.0  # deg rudder per deg
 # Rollout and tail-scrape protection.
 K_THETA = 0.8  # rad/s per rad
+#: Touchdown attitude hold: in the final flare, once the main gear's time to contact h / (-hdot)
+#: falls to this (s), the pitch loop holds the attitude it has (latched) instead of chasing the
+#: load-factor command.  In the last second a pitch-up answers first the wrong way twice over
+#: (the elevon's down-lift, and the main gear 12 ft aft of the CG swinging down), so a gust's
+#: sink there is only made worse by the load-factor loop (docs/dispersions.md, "Touchdown
+#: attitude hold").  0 = off.
+T_HOLD_S = 0.75
 THETA_MAX_DEG = 13.0  # pitch limit below h_final_flare (body flap touches at ~15 deg)
 
 _R2D = 180.0 / math.pi
@@ -157,6 +164,7 @@ class Tracker:
         self.sb_last_deg = 0.0
         self.sb_rate_dps = float(reference.speedbrake.rate_dps)
         self.theta_hold_rad = 0.0
+        self.attitude_hold = False  # latched touchdown attitude hold (final flare)
         self.gear_cmd = 0.0
         # last outputs (logged)
         self.h_ref = 0.0
@@ -208,6 +216,9 @@ class Tracker:
             self.sb_offset_deg = self.sb_last_deg - sb_ref
         if phase is _FLARE and h_ft <= self.h_final_flare:
             phase = self.phase = _FINAL_FLARE
+        if phase is _FINAL_FLARE and not self.attitude_hold and h_ft <= -T_HOLD_S * s.hdot_fps:
+            self.attitude_hold = True
+            self.theta_hold_rad = s.theta_rad
 
         dnz = self._path_dnz(phase, i, f, x_ft, h_ft, s.hdot_fps, s.vg_fps, s.vt_fps)
         qbar = s.qbar_psf
@@ -295,7 +306,7 @@ class Tracker:
         centre line (bank command from y and ydot, aileron PD, rudder yaw damper + sideslip).
         """
         theta_rad = s.theta_rad
-        if phase is not _ROLLOUT:
+        if phase is not _ROLLOUT and not self.attitude_hold:
             cos_phi = math.cos(s.phi_rad)
             if cos_phi < 0.5:
                 cos_phi = 0.5

@@ -123,3 +123,50 @@ def test_sampled_reference_matches_the_reference(ref):
     for xi, h in zip(x, ref.altitude_ft(x), strict=True):
         i, f = tr.ref.index(float(xi))
         assert tr.ref.lerp(tr.ref.h, i, f) == pytest.approx(float(h), abs=0.05)
+
+
+def _in_final_flare(ref) -> tuple[Tracker, float]:
+    tr = Tracker(ref, DT, 3.0)
+    x_flare = float(ref.geometry.x_flare_ft)
+    tr.update(on_path(ref, x_flare + 10.0))
+    h_ff = float(ref.iloads.h_final_flare_ft) - 1.0
+    tr.update(on_path(ref, x_flare + 20.0, h_ft=h_ff, hdot_fps=-10.0))  # 5.9 s to contact
+    assert tr.phase is Phase.FINAL_FLARE and not tr.attitude_hold
+    return tr, x_flare + 30.0
+
+
+def test_touchdown_attitude_hold_latches_at_the_time_to_contact(ref, monkeypatch):
+    import twin.guidance as guidance
+
+    monkeypatch.setattr(guidance, "T_HOLD_S", 0.75)
+    tr, x = _in_final_flare(ref)
+    theta = math.radians(10.0)
+    # 4 ft at 5 ft/s: 0.8 s to contact, still flying the load-factor loop
+    tr.update(on_path(ref, x, h_ft=4.0, hdot_fps=-5.0, theta_rad=theta, nz_sensed_g=0.8))
+    assert not tr.attitude_hold
+    assert tr.nz_cmd > 0.9  # the loop asks for more lift than the 0.8 g it has
+    # 3.5 ft at 5 ft/s: 0.7 s -> the attitude it has is held, the load-factor error ignored
+    tr.update(on_path(ref, x, h_ft=3.5, hdot_fps=-5.0, theta_rad=theta, nz_sensed_g=0.8))
+    assert tr.attitude_hold and tr.theta_hold_rad == theta
+    held = tr.update(on_path(ref, x, h_ft=3.0, hdot_fps=-5.0, theta_rad=theta, nz_sensed_g=0.5))
+    same = tr.update(on_path(ref, x, h_ft=2.8, hdot_fps=-5.0, theta_rad=theta, nz_sensed_g=1.5))
+    assert held[0] == pytest.approx(same[0])  # elevon: on attitude, not on the load factor
+    # latched: climbing away (time to contact infinite) keeps the hold
+    tr.update(on_path(ref, x, h_ft=5.0, hdot_fps=2.0, theta_rad=theta))
+    assert tr.attitude_hold
+    # nose below the held attitude: pitch up (elevon more trailing-edge up = smaller)
+    low = tr.update(on_path(ref, x, h_ft=2.0, hdot_fps=-5.0, theta_rad=theta - 0.05))[0]
+    assert low < same[0]
+
+
+def test_touchdown_attitude_hold_off_and_never_above_the_final_flare(ref, monkeypatch):
+    import twin.guidance as guidance
+
+    monkeypatch.setattr(guidance, "T_HOLD_S", 0.0)
+    tr, x = _in_final_flare(ref)
+    tr.update(on_path(ref, x, h_ft=0.5, hdot_fps=-5.0))
+    assert not tr.attitude_hold
+    monkeypatch.setattr(guidance, "T_HOLD_S", 0.75)
+    steep = Tracker(ref, DT, 3.0)  # on the steep glide a short time to contact means nothing
+    steep.update(on_path(ref, float(ref.x_start_ft) + 100.0, h_ft=5.0, hdot_fps=-200.0))
+    assert not steep.attitude_hold
