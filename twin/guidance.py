@@ -216,7 +216,12 @@ class Tracker:
             self.sb_offset_deg = self.sb_last_deg - sb_ref
         if phase is _FLARE and h_ft <= self.h_final_flare:
             phase = self.phase = _FINAL_FLARE
-        if phase is _FINAL_FLARE and not self.attitude_hold and h_ft <= -T_HOLD_S * s.hdot_fps:
+        if (
+            phase is _FINAL_FLARE
+            and not self.attitude_hold
+            and T_HOLD_S > 0.0
+            and h_ft <= -T_HOLD_S * s.hdot_fps
+        ):
             self.attitude_hold = True
             self.theta_hold_rad = s.theta_rad
 

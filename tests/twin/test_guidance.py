@@ -165,6 +165,7 @@ def test_touchdown_attitude_hold_off_and_never_above_the_final_flare(ref, monkey
     monkeypatch.setattr(guidance, "T_HOLD_S", 0.0)
     tr, x = _in_final_flare(ref)
     tr.update(on_path(ref, x, h_ft=0.5, hdot_fps=-5.0))
+    tr.update(on_path(ref, x, h_ft=-1.0, hdot_fps=-5.0))  # an altimeter bias: sensed below 0
     assert not tr.attitude_hold
     monkeypatch.setattr(guidance, "T_HOLD_S", 0.75)
     steep = Tracker(ref, DT, 3.0)  # on the steep glide a short time to contact means nothing
