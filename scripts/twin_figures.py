@@ -67,6 +67,7 @@ def cases(ref) -> list[dict]:
 
 
 def main() -> None:
+    source = source_state()  # commit, clean tree, simulation version: before writing figures
     OUT.mkdir(parents=True, exist_ok=True)
     ref = alip.solve(alip.ILoads.nominal())
     touchdown = twin.fly(ref, log=True)
@@ -77,7 +78,7 @@ def main() -> None:
         if isinstance(v, (str, int, float, bool))
     }
     summary["alip_prediction"] = dataclasses.asdict(ref.touchdown)
-    summary["source"] = source_state()  # commit, clean tree, simulation version
+    summary["source"] = source
     (OUT / "twin_nominal.json").write_text(json.dumps(summary, indent=2))
     print(json.dumps(summary, indent=2))
     table = {"cases": cases(ref), "source": summary["source"]}
