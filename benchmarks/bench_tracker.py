@@ -17,7 +17,9 @@ Usage::
   step) 0.2 .. 1.5 s after it. A negative first value is the elevon's wrong-way (non-minimum
   phase) response.
 
-The numbers are quoted in docs/dispersions.md ("Where the sink rate comes from").
+The numbers are quoted in docs/dispersions.md ("Where the sink rate comes from"). ``--json F``
+writes ``{"what", "result", "source"}``: the printed numbers and the commit, clean flag and
+simulation version they were measured at.
 """
 
 from __future__ import annotations
@@ -212,7 +214,10 @@ def main(argv: list[str] | None = None) -> dict:
             cells = " | ".join(f"{v:+.2f}" for v in e["fraction_of_step"].values())
             print(f"| {e['K_N']:.2f} | {e['height_ft']:g} ft | {e['keas']:.0f} | {cells} |")
     if args.json:
-        Path(args.json).write_text(json.dumps(res, indent=1) + "\n")
+        from twin.version import source_state  # commit, clean tree, simulation version
+
+        out = {"what": args.what, "result": res, "source": source_state()}
+        Path(args.json).write_text(json.dumps(out, indent=1) + "\n")
     return res
 
 
