@@ -258,10 +258,23 @@ def _choice(doc: dict) -> list[str]:
             "on this budget the optimiser fits the draws it is given (a larger N, or fresh draws "
             "for the final pick, is the cure to try)."
         )
+    if better_opt == better_held == "loss":
+        text += " Choice: `loss` stays the default: it is ahead on both."
+    elif better_opt == better_held == "stats":
+        text += (
+            f" `stats` is ahead on both here. The default stays `loss` for now: {n} loop seeds "
+            "are few, and the order of the two has changed between runs of this study (on "
+            "earlier twin versions `loss` found the lower robust loss on the optimisation "
+            'draws); `robust.surrogate = "stats"` selects the other, and a comparison over '
+            "more seeds is the open step."
+        )
+    else:
+        text += (
+            " Choice: `loss` stays the default; the scalar target needs no assumption about how "
+            "the output statistics combine into the tail statistic."
+        )
     text += (
-        " Choice: `loss` stays the default; the scalar target needs no assumption about how the "
-        "output statistics combine into the tail statistic, and two seeds cannot overturn that. "
-        "The third option of issue 9 (per-flight outputs with the draw as an input) is not "
+        " The third option of issue 9 (per-flight outputs with the draw as an input) is not "
         "implemented."
     )
     return [text]
