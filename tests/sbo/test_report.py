@@ -309,7 +309,9 @@ def test_landing_trajectory_and_its_figure(tmp_path):
             10000, rel=1e-6
         )
     assert traj.flight["x_ft"][-1] >= traj.outputs["downrange_ft"] > traj.flight["x_ft"][-2]
-    assert traj.flight["sink_fps"][-1] == pytest.approx(traj.outputs["sink_rate_fps"], abs=0.5)
+    # the last row is the first one past the contact (the gear is already taking the sink out);
+    # the one before it is the last airborne sample, within 0.04 s of the touchdown
+    assert traj.flight["sink_fps"][-2] == pytest.approx(traj.outputs["sink_rate_fps"], abs=0.5)
     names = problem.input_names
     p = Point(dict(zip(names, problem.nominal, strict=True)),
               dict(zip(NAMES, out.y, strict=True)), 2.0, key="nominal")  # fmt: skip
