@@ -187,7 +187,11 @@ def parse(argv: list[str] | None = None) -> argparse.Namespace:
     a("--heldout-seed", type=int, default=1000, help="seed of the held-out draws")
     a("--heldout", type=int, default=1000, help="held-out flights per i-load set")
     a("--turbulence", default="moderate")
-    a("--compare-seeds", type=lambda s: [int(v) for v in s.split(",") if v], default=[0, 1, 2, 3, 4, 5])
+    a(
+        "--compare-seeds",
+        type=lambda s: [int(v) for v in s.split(",") if v],
+        default=[0, 1, 2, 3, 4, 5],
+    )
     a("--compare-n", type=int, default=8)
     a("--compare-initial", type=int, default=40)
     a("--compare-iterations", type=int, default=10)
