@@ -14,8 +14,9 @@ stores); a seed's methods are then joined. It refuses parts that disagree: the s
 budget, design size or levels differing between parts, or a different simulation version. Each
 part's commit, clean flag, seeds and command are kept under ``"parts"`` (a part that is itself a
 merged study contributes the parts it was merged from, marked ``"merged_in"``, so a published
-study can take a later part without its original files); ``"git"`` is the first part's, and ``"commits_differ"`` says whether the parts ran at different commits (then the docs
-must say that the measured code is the same at those commits).
+study can take a later part without its original files); ``"git"`` is the first part's, and
+``"commits_differ"`` says whether the parts ran at different commits (then the docs must say
+that the measured code is the same at those commits).
 """
 
 from __future__ import annotations

@@ -81,7 +81,7 @@ def main() -> None:
     summary["source"] = source
     (OUT / "twin_nominal.json").write_text(json.dumps(summary, indent=2))
     print(json.dumps(summary, indent=2))
-    table = {"cases": cases(ref), "source": summary["source"]}
+    table = {"cases": cases(ref), "source": source}
     (OUT / "twin_cases.json").write_text(json.dumps(table, indent=2))
     for row in table["cases"]:
         print(
