@@ -176,6 +176,18 @@ def _commit() -> str:
     return str(source_state()["commit"])
 
 
+def _seed_list(text: str) -> list[int]:
+    """Comma-separated loop seeds >= 0; empty skips the comparison (argparse type: a one-line
+    error otherwise)."""
+    try:
+        seeds = [int(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a comma list of integers: {text!r}") from None
+    if any(v < 0 for v in seeds):
+        raise argparse.ArgumentTypeError(f"seeds must be >= 0, got {text!r}")
+    return seeds
+
+
 def parse(argv: list[str] | None = None) -> argparse.Namespace:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     a = p.add_argument
@@ -187,11 +199,7 @@ def parse(argv: list[str] | None = None) -> argparse.Namespace:
     a("--heldout-seed", type=int, default=1000, help="seed of the held-out draws")
     a("--heldout", type=int, default=1000, help="held-out flights per i-load set")
     a("--turbulence", default="moderate")
-    a(
-        "--compare-seeds",
-        type=lambda s: [int(v) for v in s.split(",") if v],
-        default=[0, 1, 2, 3, 4, 5],
-    )
+    a("--compare-seeds", type=_seed_list, default=[0, 1, 2, 3, 4, 5], help="e.g. 0,1,2")
     a("--compare-n", type=int, default=8)
     a("--compare-initial", type=int, default=40)
     a("--compare-iterations", type=int, default=10)
