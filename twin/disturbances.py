@@ -23,8 +23,6 @@ __all__ = [
 #: Turbulence levels -> JSBSim MIL-F-8785C/MIL-HDBK-1797 (Tustin) probability-of-exceedance index
 #: (3 = 1e-2 light, 4 = 1e-3 moderate, 6 = 1e-5 severe).
 TURBULENCE_LEVELS = {"none": 0, "light": 3, "moderate": 4, "severe": 6}
-#: Wind speed at 20 ft AGL that sets the low-altitude turbulence intensity, kt: MIL-F-8785C
-#: (3.7.2.1) and MIL-HDBK-1797 light / moderate / severe, W20 = 15 / 30 / 45 kt (full intensity).
 #: Number of distinct turbulence seeds: ``seed`` is in ``[0, TURBULENCE_SEEDS)``. JSBSim's
 #: generator is a minimal-standard linear congruential engine modulo 2**31 - 1, which takes a
 #: seed modulo 2**31 - 1 and a seed of 0 as 1 (so 0, 1 and 2**31 - 1 gave the same turbulence);
@@ -46,6 +44,8 @@ def jsbsim_seed(seed: int) -> int:
     return seed if seed else TURBULENCE_SEEDS
 
 
+#: Wind speed at 20 ft AGL that sets the low-altitude turbulence intensity, kt: MIL-F-8785C
+#: (3.7.2.1) and MIL-HDBK-1797 light / moderate / severe, W20 = 15 / 30 / 45 kt (full intensity).
 TURBULENCE_WIND_20FT_KT = {"none": 0.0, "light": 15.0, "moderate": 30.0, "severe": 45.0}
 _WIND_MAX_KT = 40.0
 #: The wind profile w(h) = w20 (h / 20 ft)^p holds above this height (top of the surface layer).

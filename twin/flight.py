@@ -48,7 +48,7 @@ from twin.slosh import Slosh
 from twin.state import SensedState
 from twin.touchdown import LOG_COLUMNS, FlightLog, Touchdown
 from twin.vehicle import Vehicle
-from twin.wind import WindProfile, start_gust
+from twin.wind import WindProfile, start_gust, write_wind
 
 __all__ = ["fly", "ROLLOUT_S", "sink_limit_fps"]
 
@@ -119,8 +119,7 @@ class _Flight(FlightSetup):
         slosh = Slosh(dist.slosh_params) if dist.slosh else None
         _, de0 = self._trim(fdm, flex, slosh)
         # steady wind (set after the initial conditions: run_ic resets it); runway heading north
-        fdm["atmosphere/wind-north-fps"] = -dist.headwind_kt * _FPS_PER_KT
-        fdm["atmosphere/wind-east-fps"] = dist.crosswind_kt * _FPS_PER_KT
+        write_wind(fdm, -dist.headwind_kt * _FPS_PER_KT, dist.crosswind_kt * _FPS_PER_KT)
         dt_c = FDM_DT_S * CONTROL_EVERY
         self.wind = WindProfile.of(dist)
         if self.wind is not None:

@@ -23,10 +23,13 @@ slope both grow with qbar); ``Q0_PSF`` is the design point.
 Speed: the speedbrake holds the reference speed (qbar_ref) on the steep glide around ALIP's
 equilibrium setting (PI, after SSV ALGSBC 65 deg + K (EAS - 300)); below h_flare it follows
 ALIP's schedule open loop, joined from the last closed-loop setting by a ramp at ALIP's rate.
-Gear: commanded down at h_gear.  Lateral: wings level on the centre line, phi_c = -0.07 deg/ft (y + 5 s ydot) (SSV ALGPHIC shape), aileron PD on roll, rudder yaw
-damper with sideslip feedback.  After main-gear contact: pitch-attitude hold.  Below
-h_final_flare the pitch-rate command is limited so that the attitude stays below
-``THETA_MAX_DEG`` (tail-scrape protection: the body flap touches at ~15 deg).
+Gear: commanded down at h_gear.  Lateral: wings level on the centre line,
+phi_c = -0.07 deg/ft (y + 5 s ydot) (SSV ALGPHIC shape), aileron PD on roll, rudder yaw damper
+with sideslip feedback.  Touchdown attitude hold: in the final flare, once the main gear's time
+to contact h / (-hdot) is ``T_HOLD_S``, the pitch loop holds the attitude it has (latched)
+instead of the load-factor command.  After main-gear contact: pitch-attitude hold at the
+touchdown attitude.  Below h_final_flare the pitch-rate command is limited so that the attitude
+stays below ``THETA_MAX_DEG`` (tail-scrape protection: the body flap touches at ~15 deg).
 
 :meth:`Tracker.update` takes one :class:`~twin.state.SensedState` per cycle and runs, in
 order: the phase logic (:class:`~twin.phases.Phase`), the outer loop (:meth:`Tracker._path_dnz`),

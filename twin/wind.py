@@ -1,7 +1,18 @@
 """Wind with height and the discrete gust, written to JSBSim during the flight.
 
-Runway frame: the runway heads north, so a headwind blows from the north (``wind-north`` < 0)
-and a crosswind from the left blows east (``wind-east`` > 0).
+Runway frame: the runway heads north, so a headwind blows from the north (north component < 0)
+and a crosswind from the left blows east (east component > 0).
+
+The steady wind goes to JSBSim's gust channel (``atmosphere/gust-{north,east}-fps``, added to the
+total wind exactly as ``atmosphere/wind-*`` is), never to ``atmosphere/wind-*``: JSBSim 1.3
+(``FGWinds::Turbulence``, MIL-F-8785C/Tustin) turns its turbulence by the steady wind's azimuth
+``psiw``, the rotational components as well as the linear ones. The rotational gusts p_g, q_g,
+r_g are aircraft-axis quantities (from the span and the along-track gradients of w_g and v_g),
+so with a wind across the runway JSBSim put the roll gust (sigma about 12 deg/s below 60 ft in
+moderate turbulence) into the pitch axis: q_g's sigma went from 3 to 10 deg/s with the wind
+direction (docs/dispersions.md, "Turbulence axes"). With ``psiw`` held at 0 the turbulence axes
+are the runway's, which on final are the vehicle's; the linear components keep their
+intensities and scale lengths (equal for u and v below 1,000 ft).
 """
 
 from __future__ import annotations
@@ -12,11 +23,22 @@ from twin.constants import KT_PER_FPS
 from twin.day import Gust
 from twin.disturbances import WIND_PROFILE_TOP_FT, Disturbances
 
-__all__ = ["WindProfile", "start_gust"]
+__all__ = ["WindProfile", "start_gust", "write_wind"]
 
 _FPS_PER_KT = 1.0 / KT_PER_FPS
 _H_REF_FT = 20.0
 _H_MIN_FT = 1.0
+
+
+def write_wind(fdm: Any, north_fps: float, east_fps: float) -> None:
+    """Write the steady wind (ft/s, NED) to JSBSim, with the turbulence axes on the runway.
+
+    Through ``atmosphere/gust-*`` (module docstring); ``atmosphere/psiw-rad`` = 0 also zeroes
+    ``atmosphere/wind-*``, so the turbulence azimuth stays on the runway heading.
+    """
+    fdm["atmosphere/psiw-rad"] = 0.0
+    fdm["atmosphere/gust-north-fps"] = north_fps
+    fdm["atmosphere/gust-east-fps"] = east_fps
 
 
 class WindProfile:
@@ -54,8 +76,8 @@ class WindProfile:
     def apply(self, fdm: Any, h_ft: float) -> None:
         """Write the wind at ``h_ft`` to the FDM."""
         f = self.factor(h_ft)
-        fdm["atmosphere/wind-north-fps"] = self.north20 * f
-        fdm["atmosphere/wind-east-fps"] = self.east20 * f
+        fdm["atmosphere/gust-north-fps"] = self.north20 * f
+        fdm["atmosphere/gust-east-fps"] = self.east20 * f
 
 
 def start_gust(fdm: Any, gust: Gust) -> None:
