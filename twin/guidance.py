@@ -22,7 +22,11 @@ slope both grow with qbar); ``Q0_PSF`` is the design point.
 
 Speed: the speedbrake holds the reference speed (qbar_ref) on the steep glide around ALIP's
 equilibrium setting (PI, after SSV ALGSBC 65 deg + K (EAS - 300)); below h_flare it follows
-ALIP's schedule open loop, joined from the last closed-loop setting by a ramp at ALIP's rate.
+ALIP's schedule, joined from the last closed-loop setting by a ramp at ALIP's rate, plus the
+same PI on the KEAS error against ALIP's KEAS *at the same height* (a headwind shortens the
+ground track, so by x the reference would be compared with the wrong point of the energy
+plan); below ``SB_HOLD_FT`` the correction is held (the touchdown KEAS then carries the gusts of
+the last seconds, which the panels cannot follow).
 Gear: commanded down at h_gear.  Lateral: wings level on the centre line,
 phi_c = -0.07 deg/ft (y + 5 s ydot) (SSV ALGPHIC shape), aileron PD on roll, rudder yaw damper
 with sideslip feedback.  Touchdown attitude hold: in the final flare, once the main gear's time
@@ -81,6 +85,8 @@ NZ_LEAD_FT = 70.0
 K_SB = 2.0  # deg per kt
 K_SBI = 0.2  # deg per kt s
 SB_MAX_DEG = 87.2
+#: Below this main-gear height the speedbrake's KEAS correction on the flare is held (ft).
+SB_HOLD_FT = 20.0
 # Lateral.
 K_Y = 0.07  # deg bank per ft
 T_Y = 5.0  # s
@@ -125,6 +131,14 @@ class SampledReference:
         self.curv = reference.curvature_per_ft(x).tolist()
         self.keas = reference.speed_keas(x).tolist()
         self.sb = reference.speedbrake_deg(x).tolist()
+        # ALIP's KEAS by height from the flare on (h falls monotonically there), 1 ft grid
+        xf = np.linspace(
+            float(reference.geometry.x_flare_ft), float(reference.touchdown.x_ft), 4000
+        )
+        hf = reference.altitude_ft(xf)
+        self.h_keas_top = float(hf[0])
+        h_grid = np.arange(0.0, self.h_keas_top + 1.0)
+        self.keas_at_h = np.interp(h_grid, hf[::-1], reference.speed_keas(xf)[::-1]).tolist()
 
     def index(self, x_ft: float) -> tuple[int, float]:
         """Grid index and fraction of x (clamped to the grid)."""
@@ -135,6 +149,16 @@ class SampledReference:
         if i >= self.n - 1:
             return self.n - 2, 1.0
         return i, u - i
+
+    def keas_at_height(self, h_ft: float) -> float:
+        """ALIP's KEAS where the reference passes height ``h_ft`` (after the flare point; kt)."""
+        if h_ft <= 0.0:
+            return self.keas_at_h[0]
+        if h_ft >= self.h_keas_top:
+            return self.keas_at_h[-1]
+        i = int(h_ft)
+        a = self.keas_at_h[i]
+        return a + (h_ft - i) * (self.keas_at_h[i + 1] - a)
 
     @staticmethod
     def lerp(arr: list[float], i: int, f: float) -> float:
@@ -165,6 +189,10 @@ class Tracker:
         self.sb_int_deg = 0.0
         self.sb_offset_deg = 0.0
         self.sb_last_deg = 0.0
+        self.sb_keas_deg = (
+            0.0  # KEAS correction of the speedbrake on the flare (held below SB_HOLD_FT)
+        )
+        self.sb_int_flare_deg = 0.0
         self.sb_rate_dps = float(reference.speedbrake.rate_dps)
         self.theta_hold_rad = 0.0
         self.attitude_hold = False  # latched touchdown attitude hold (final flare)
@@ -233,7 +261,8 @@ class Tracker:
         qs = Q0_PSF / (qbar if qbar > 40.0 else 40.0)
         elevon, aileron, rudder = self._dap(phase, dnz, qs, s)
 
-        # speedbrake: PI on KEAS on the steep glide, then ALIP's schedule; gear at h_gear
+        # speedbrake: PI on KEAS on the steep glide, then ALIP's schedule + PI on KEAS by height;
+        # gear at h_gear
         dt = self.dt
         if phase is _STEEP:
             verr = s.keas - self.keas_ref
@@ -245,6 +274,17 @@ class Tracker:
             step = self.sb_rate_dps * dt
             self.sb_offset_deg = off - step if off > step else off + step if off < -step else 0.0
             sb = sb_ref + self.sb_offset_deg
+            if h_ft > SB_HOLD_FT:
+                verr = s.keas - ref.keas_at_height(h_ft)
+                self.sb_keas_deg = K_SB * verr + self.sb_int_flare_deg
+                sb_pi = sb + self.sb_keas_deg
+                if (
+                    0.0 < sb_pi < SB_MAX_DEG
+                    or (sb_pi <= 0.0 and verr > 0)
+                    or (sb_pi >= SB_MAX_DEG and verr < 0)
+                ):
+                    self.sb_int_flare_deg += K_SBI * verr * dt
+            sb += self.sb_keas_deg
         sb = SB_MAX_DEG if sb > SB_MAX_DEG else 0.0 if sb < 0.0 else sb
         self.sb_last_deg = sb
         if h_ft <= self.h_gear:

@@ -48,9 +48,10 @@ def test_sheared_wind_differs_from_a_constant_one(ref):
 
 
 def test_heavier_touches_down_faster(ref, still):
+    # the flare's speedbrake trim bleeds most of the extra energy; faster it still is
     td = twin.fly(ref, vehicle=twin.Vehicle(weight_lb=230_000.0))
     assert td.status == "ok", td.reason
-    assert td.keas > still.keas + 2.0
+    assert td.keas > still.keas + 1.0
 
 
 def test_altitude_bias_moves_touchdown_as_its_sign_says(ref, still):

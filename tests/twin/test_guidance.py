@@ -171,3 +171,35 @@ def test_touchdown_attitude_hold_off_and_never_above_the_final_flare(ref, monkey
     steep = Tracker(ref, DT, 3.0)  # on the steep glide a short time to contact means nothing
     steep.update(on_path(ref, float(ref.x_start_ft) + 100.0, h_ft=5.0, hdot_fps=-200.0))
     assert not steep.attitude_hold
+
+
+def test_flare_speedbrake_reference_is_alip_keas_at_the_same_height(ref):
+    sampled = Tracker(ref, DT, 0.0).ref
+    x = np.linspace(ref.geometry.x_flare_ft + 100.0, ref.touchdown.x_ft - 50.0, 7)
+    for xi in x:
+        h = at(ref.altitude_ft, xi)
+        assert sampled.keas_at_height(h) == pytest.approx(at(ref.speed_keas, xi), abs=0.05)
+
+
+def test_below_the_flare_too_slow_closes_the_speedbrake_and_the_correction_holds_low(ref):
+    # a headwind shortens the ground track: at a given height the vehicle is slow against ALIP's
+    # plan; the speedbrake then closes below its schedule, by K_SB per kt (same PI as the glide)
+    from twin import guidance
+
+    x = ref.geometry.x_flare_ft + 3000.0
+    tr = Tracker(ref, DT, 0.0)
+    tr.update(on_path(ref, ref.geometry.x_flare_ft - 100.0))
+    tr.update(on_path(ref, ref.geometry.x_flare_ft + 10.0))
+    tr.sb_offset_deg = 0.0
+    on = on_path(ref, x)
+    _, sb_on, *_ = tr.update(on)
+    slow = on_path(ref, x, keas=on.keas - 5.0)
+    _, sb_slow, *_ = tr.update(slow)
+    assert sb_slow == pytest.approx(max(sb_on - 5.0 * guidance.K_SB, 0.0), abs=0.2)
+    # below SB_HOLD_FT the correction no longer moves, whatever the speed
+    low = on_path(ref, ref.touchdown.x_ft - 100.0)
+    assert low.h_ft < guidance.SB_HOLD_FT
+    tr.phase = Phase.FINAL_FLARE
+    _, sb_low_a, *_ = tr.update(on_path(ref, ref.touchdown.x_ft - 100.0, keas=150.0))
+    _, sb_low_b, *_ = tr.update(on_path(ref, ref.touchdown.x_ft - 99.0, keas=250.0))
+    assert sb_low_a - tr.sb_ref == pytest.approx(sb_low_b - tr.sb_ref, abs=1e-9)

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import twin
-from tests.twin.conftest import OFF, ON, flight
+from tests.twin.conftest import OFF, ON, flight, nominal_reference
 
 PAPER = twin.Vehicle().perturbed(drag=1.11, lift=0.99, pitch_moment=1.13)
 
@@ -35,7 +35,10 @@ def test_steep_glide_speedbrake_and_path(nominal, ref):
     shallow = (log["phase"] == 1) & (log["x_ft"] > ref.geometry.x_exp_ft)
     assert shallow.sum() > 50
     assert dh[shallow].max() < 6.0  # within a few feet on the shallow glide
-    assert np.abs(log["speedbrake_deg"][shallow] - log["speedbrake_ref_deg"][shallow]).max() < 1.0
+    # below the flare the panels follow ALIP's schedule plus the KEAS trim (a few degrees in
+    # still air), and the speed follows ALIP's plan (still air: by x as by height)
+    assert np.abs(log["speedbrake_deg"][shallow] - log["speedbrake_ref_deg"][shallow]).max() < 4.0
+    assert np.abs(log["keas"][shallow] - log["keas_ref"][shallow]).max() < 3.0
     gear_down = log["gear_norm"] > 0.99
     assert gear_down.any() and log["h_ft"][np.argmax(gear_down)] < ref.iloads.h_gear_ft
 
@@ -55,9 +58,11 @@ def test_more_drag_less_energy(rigid):
 
 
 def test_heavier_is_faster(rigid):
+    # the flare's speedbrake trim bleeds most of the heavier vehicle's extra energy: faster, by
+    # about 2 kt (4 kt with the panels on ALIP's schedule alone)
     heavy = flight(twin.Vehicle(weight_lb=230_000.0), OFF)
     assert heavy.status == "ok", heavy.reason
-    assert heavy.keas > rigid.keas + 2.0
+    assert heavy.keas > rigid.keas + 1.0
 
 
 def test_flex_and_slosh_change_the_outcome(rigid):
@@ -81,7 +86,7 @@ def test_paper_perturbation_lands_worse(nominal, ref):
         abs(nominal.downrange_ft - ref.touchdown.x_ft),
     )
     miss_pert = abs(pert.keas - ref.touchdown.v_keas), abs(pert.downrange_ft - ref.touchdown.x_ft)
-    assert miss_pert[0] > miss_nom[0] + 5.0
+    assert miss_pert[0] > miss_nom[0] + 2.0  # the flare's speedbrake trim takes part of it
     assert miss_pert[1] > miss_nom[1]
     # the steep glide needs less speedbrake to hold qbar_ref
     sb_pert = pert.log["speedbrake_deg"][pert.log["phase"] == 0]
@@ -94,6 +99,29 @@ def test_headwind_lands_shorter_and_slower_over_ground(nominal):
     assert head.status == "ok", head.reason
     assert head.horizontal_velocity_kt < nominal.horizontal_velocity_kt - 10.0
     assert head.downrange_ft < nominal.downrange_ft
+
+
+@pytest.mark.parametrize(("wind_kt", "ratio"), [(5.0, 0.6), (-8.0, 0.6), (15.0, 0.8)])
+def test_flare_speedbrake_loop_takes_out_the_wind_speed_error(nominal, wind_kt, ratio, monkeypatch):
+    # below h_flare the speedbrake trims KEAS against ALIP's plan at the same height: a headwind
+    # (longer in the air per foot of ground) bleeds less of the touchdown speed, a tailwind adds
+    # less; SB_HOLD_FT above every height switches the correction off. From about 8 kt of
+    # headwind the panels close fully (ALIP's schedule leaves ~21 deg below 1,000 ft), so a
+    # strong headwind keeps part of its error
+    from twin import guidance
+
+    dist = twin.Disturbances(headwind_kt=wind_kt, wind_shear_exponent=1 / 7)
+    loop = twin.fly(nominal_reference(), disturbances=dist, log=True)
+    monkeypatch.setattr(guidance, "SB_HOLD_FT", 1e9)
+    schedule = twin.fly(nominal_reference(), disturbances=dist)
+    assert loop.status == schedule.status == "ok"
+    error_loop = loop.keas - nominal.keas
+    error_schedule = schedule.keas - nominal.keas
+    assert abs(error_schedule) > 4.0  # the wind moves the open-loop touchdown speed
+    assert abs(error_loop) < ratio * abs(error_schedule)
+    assert np.sign(error_loop) == np.sign(error_schedule)  # no overcorrection
+    if wind_kt > 8.0:
+        assert loop.log["speedbrake_deg"][loop.log["phase"] > 0].min() < 0.1  # panels closed
 
 
 def test_log_columns(nominal):
