@@ -31,6 +31,11 @@ FLYABLE_NZ_G = 1.8
 def _check(refs, vehicle=None):
     for ref in refs:
         td = twin.fly(ref, vehicle=vehicle)
+        if ref.touchdown.x_ft < 0.0:
+            # ALIP itself plans this touchdown before the runway threshold: the twin, flying the
+            # plan, rightly ends short of the runway (twin.Runway)
+            assert td.status == "undershoot", (ref.iloads, td.status, td.reason)
+            continue
         assert td.status == "ok", (ref.iloads, td.reason)
         if ref.nz_max_g <= FLYABLE_NZ_G and vehicle is None:
             assert 0.5 <= td.sink_rate_fps <= 6.5, ref.iloads
