@@ -115,10 +115,13 @@ def test_kill_9_then_resume_equals_uninterrupted(tmp_path, monkeypatch, name):
     args = ["--config", str(cfg), "--initial", "6", "--iterations", "6"]
     monkeypatch.syspath_prepend(str(tmp_path))
     ref = tmp_path / "ref"
-    assert main([*args, "--out", str(ref)]) == 0
-
     env = dict(os.environ, OMP_NUM_THREADS="1", PYTHONPATH=str(tmp_path))
     cmd = [sys.executable, "-m", "sbo.optimize", *args]
+    # the reference runs in the same environment as the cut run (one BLAS/torch thread): with a
+    # different thread count, reductions can round differently and a GP-based method (HEBO) then
+    # occasionally proposes differently (seen once in 2 runs of the slow suite)
+    subprocess.run([*cmd, "--out", str(ref)], check=True, env=env, cwd=ROOT, capture_output=True)
+
     out = tmp_path / "cut"
     n = kill_9_when(cmd, out, env, "baseline/%", lambda n: n >= 2, 0.02)  # during the queries
     assert n >= 2 and not (out / "results.json").exists()
