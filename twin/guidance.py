@@ -189,9 +189,8 @@ class Tracker:
         self.sb_int_deg = 0.0
         self.sb_offset_deg = 0.0
         self.sb_last_deg = 0.0
-        self.sb_keas_deg = (
-            0.0  # KEAS correction of the speedbrake on the flare (held below SB_HOLD_FT)
-        )
+        # KEAS correction of the speedbrake on the flare (held below SB_HOLD_FT)
+        self.sb_keas_deg = 0.0
         self.sb_int_flare_deg = 0.0
         self.sb_rate_dps = float(reference.speedbrake.rate_dps)
         self.theta_hold_rad = 0.0

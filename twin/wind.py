@@ -76,8 +76,7 @@ class WindProfile:
     def apply(self, fdm: Any, h_ft: float) -> None:
         """Write the wind at ``h_ft`` to the FDM."""
         f = self.factor(h_ft)
-        fdm["atmosphere/gust-north-fps"] = self.north20 * f
-        fdm["atmosphere/gust-east-fps"] = self.east20 * f
+        write_wind(fdm, self.north20 * f, self.east20 * f)
 
 
 def start_gust(fdm: Any, gust: Gust) -> None:
