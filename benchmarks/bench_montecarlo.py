@@ -20,9 +20,11 @@ os.environ.setdefault("JSBSIM_DEBUG", "0")
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--flights", type=int, default=200)
-    ap.add_argument("--turbulence", default="moderate")
+    ap.add_argument("--flights", type=int, default=200, help="timed flights (>= 1)")
+    ap.add_argument("--turbulence", default="moderate", choices=("light", "moderate", "severe"))
     args = ap.parse_args()
+    if args.flights < 1:
+        ap.error(f"--flights must be >= 1, got {args.flights}")
 
     import alip
     import twin
