@@ -46,7 +46,7 @@ bench-comparison: $(STAMP)
 bench-study: $(STAMP)
 	$(BIN)/python benchmarks/bench_sample_efficiency.py --seeds 10 --initial 400 --iterations 30 --out runs/sample_efficiency/landing-10
 
-# The paper's analyses on our twin (sbo/studies): docs/figures/studies/* and the studies section
+# The paper's analyses on our twin (sbo/landing/studies): docs/figures/studies/* and the studies section
 # of docs/RESULTS.md; simulations kept in runs/studies/store.sqlite (resumes). About 10 minutes on
 # the shared 2-core machine (9 min 52 s from a clean clone of 8bd6084: 6,144 design/test flights).
 .PHONY: studies

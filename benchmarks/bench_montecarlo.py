@@ -30,8 +30,8 @@ def main() -> None:
     import twin
     from sbo.evaluators import make_evaluator
     from sbo.evaluators.base import Task
+    from sbo.landing.montecarlo.problem import DispersedLanding
     from twin.dispersions import Dispersions, flight_inputs
-    from twin.montecarlo.problem import DispersedLanding
     from twin.runway import Runway
     from twin.sensor_model import SensorModel
 

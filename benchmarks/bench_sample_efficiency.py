@@ -18,10 +18,10 @@ store file (``--out``/store.sqlite, one run ``seed<k>`` per seed):
    best, flat);
 3. every baseline continues from the same initial records for the same budget, one query per
    iteration, keys ``baseline/<method>/*``, source ``baseline``
-   (:func:`sbo.baselines.run_baseline`).
+   (:func:`sbo.methods.baselines.run_baseline`).
 
 Then curves (best loss so far against queries after the initial design) are computed from the
-stored records and summarised (:mod:`sbo.baselines.curves`): best loss after k queries mean ±
+stored records and summarised (:mod:`sbo.methods.baselines.curves`): best loss after k queries mean ±
 std over seeds, the paper's speed-up at the level Sobol search reaches after ``--n-speedup``
 queries, the final loss reduction against the nominal, and wall time per method (proposal +
 simulation, excluding the shared initial design). Results go to ``--out``/sample_efficiency.json
@@ -43,13 +43,13 @@ from typing import Any
 
 import numpy as np
 
-from sbo.baselines import make_baseline, run_baseline
-from sbo.baselines.curves import curves_from_records, summarize
 from sbo.config import FAILURE_POLICIES, LoopConfig, SearchConfig, StopConfig, TuningConfig, to_dict
-from sbo.keys import ITERATION_PREFIX, NOMINAL, baseline_prefix, initial_key
-from sbo.loop import Loop
-from sbo.proposal import derive_seed
-from sbo.store import Store, fingerprint_of
+from sbo.methods.baselines import make_baseline, run_baseline
+from sbo.methods.baselines.curves import curves_from_records, summarize
+from sbo.methods.loop import Loop
+from sbo.methods.proposal import derive_seed
+from sbo.store.keys import ITERATION_PREFIX, NOMINAL, baseline_prefix, initial_key
+from sbo.store.store import Store, fingerprint_of
 
 ROOT = Path(__file__).resolve().parents[1]
 METHODS = ("ours", "sobol", "botorch", "cmaes")

@@ -22,9 +22,9 @@ import numpy as np
 
 def overhead(n_points: int, reps: int, hyper=None) -> dict[str, float]:
     from sbo.config import LoopConfig
+    from sbo.models.surrogate import Surrogate
     from sbo.problems.analytic import LandingLike
-    from sbo.search import InputSearch, sobol
-    from sbo.surrogate import Surrogate
+    from sbo.search.input_search import InputSearch, sobol
 
     cfg = LoopConfig()
     p = LandingLike()
@@ -50,8 +50,8 @@ def overhead(n_points: int, reps: int, hyper=None) -> dict[str, float]:
 
 def throughput(problem, workers: int, n_tasks: int) -> float:
     from sbo.evaluators import Task, make_evaluator
-    from sbo.keys import initial_key
-    from sbo.search import sobol
+    from sbo.search.input_search import sobol
+    from sbo.store.keys import initial_key
 
     X = sobol(n_tasks, problem.bounds, 1)
     tasks = [Task(initial_key(i), tuple(x)) for i, x in enumerate(X)]
@@ -90,9 +90,9 @@ def main() -> None:
     rows = [(n, "default", None) for n in (400, 500)]
     if args.tuned:
         from sbo.config import LoopConfig
+        from sbo.models.tuning import tune
         from sbo.problems.analytic import LandingLike
-        from sbo.search import sobol
-        from sbo.tuning import tune
+        from sbo.search.input_search import sobol
 
         p, cfg = LandingLike(), LoopConfig()
         X = sobol(400, p.bounds, 0)

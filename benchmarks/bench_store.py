@@ -22,7 +22,7 @@ from pathlib import Path
 
 from sbo.evaluators import ProcessEvaluator, SerialEvaluator, Task
 from sbo.problems.analytic import Quadratic
-from sbo.store import EvaluationRecord, Store
+from sbo.store.store import EvaluationRecord, Store
 
 
 def store_rate(n: int = 300) -> float:

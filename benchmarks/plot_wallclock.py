@@ -29,7 +29,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from study_comparison import VARIANTS, build_problem  # noqa: E402
 
-from sbo.keys import ITERATION_PREFIX, baseline_prefix, ensemble_prefix, is_initial_data
+from sbo.store.keys import ITERATION_PREFIX, baseline_prefix, ensemble_prefix, is_initial_data
 
 
 def query_prefix(name: str) -> str:

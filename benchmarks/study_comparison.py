@@ -57,12 +57,12 @@ from typing import Any
 
 import numpy as np
 
-from sbo.baselines.curves import best_so_far, queries_to_reach
-from sbo.baselines.testfunctions import STUDY_PROBLEMS
 from sbo.config import LoopConfig, SearchConfig, StopConfig, TuningConfig
-from sbo.keys import NOMINAL, initial_index
 from sbo.methods import METHODS, make_method
-from sbo.store import Store, fingerprint_of
+from sbo.methods.baselines.curves import best_so_far, queries_to_reach
+from sbo.methods.baselines.testfunctions import STUDY_PROBLEMS
+from sbo.store.keys import NOMINAL, initial_index
+from sbo.store.store import Store, fingerprint_of
 
 ROOT = Path(__file__).resolve().parents[1]
 #: study names that are a method with options: name -> (method, options)
@@ -288,7 +288,7 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
         p.error(f"unknown method/protocol {bad}")
     hebos = [m for m in args.methods if m.startswith("hebo")]
     if hebos:
-        from sbo.baselines.hebo_search import hebo_available
+        from sbo.methods.baselines.hebo_search import hebo_available
 
         if not hebo_available():
             print(f"study: HEBO not installed, {', '.join(hebos)} left out", file=sys.stderr)

@@ -1,7 +1,7 @@
 """``python -m sbo.optimize``: run the surrogate-based optimisation and write its report.
 
 Writes into ``--out``: ``store.sqlite`` (default store), ``results.json``, ``report.md`` and
-``report.html`` (refreshed during the run, :mod:`sbo.report_live`), their figures (PNG + CSV:
+``report.html`` (refreshed during the run, :mod:`sbo.report.live`), their figures (PNG + CSV:
 ``best_loss``, ``inputs``, ``accuracy``, and ``trajectories`` for the landing problem),
 ``history.csv``, ``evaluations.csv`` (and ``evaluations.parquet`` when pyarrow is installed).
 Exit codes: 0 done, 2 bad flag/config/store, 1 store/disk failure mid-run (resumable),
@@ -16,8 +16,8 @@ import sys
 from collections.abc import Sequence
 from typing import Any
 
-from sbo.cli import ObjectiveSettings, RunPlan, parse
 from sbo.config import ConfigError
+from sbo.landing.optimize_cli import ObjectiveSettings, RunPlan, parse
 from sbo.objective import Objective
 
 __all__ = ["build_objective", "build_problem", "main"]
@@ -89,7 +89,7 @@ def build_objective(problem: Any, settings: ObjectiveSettings) -> Objective:
 
 def _fingerprint(problem: Any, objective: Objective, plan: RunPlan) -> dict:
     from sbo.config import to_dict
-    from sbo.store import fingerprint_of
+    from sbo.store.store import fingerprint_of
 
     decisions = to_dict(plan.loop)
     for volatile in ("max_iterations", "stop"):  # may change between resumes
@@ -118,7 +118,7 @@ def _check_method(plan: RunPlan, problem: Any, objective: Objective, config: Any
 
 
 def _open_store(plan: RunPlan, fingerprint: dict):
-    from sbo.store import Store, StoreError
+    from sbo.store.store import Store, StoreError
 
     path = plan.store_path
     if plan.resume and not path.exists():
@@ -146,7 +146,7 @@ def _open_store(plan: RunPlan, fingerprint: dict):
 
 def _expanding(plan: RunPlan, evaluator: Any, fingerprint: dict, store: Any) -> Any:
     """``evaluator`` wrapped to fly and store the N member flights of every robust query."""
-    from sbo.expansion import ExpandingEvaluator, open_member_store
+    from sbo.evaluators.expansion import ExpandingEvaluator, open_member_store
 
     try:
         members = open_member_store(
@@ -163,9 +163,9 @@ def _expanding(plan: RunPlan, evaluator: Any, fingerprint: dict, store: Any) -> 
 
 
 def _live_report(plan: RunPlan, problem: Any, loop_cfg: Any) -> Any:
-    """The report written during the run and at its end (:class:`sbo.report_live.LiveReport`)."""
-    from sbo.report_live import LiveReport, trajectory_source
-    from sbo.report_text import ReportContext
+    """The report written during the run and at its end (:class:`sbo.report.live.LiveReport`)."""
+    from sbo.report.live import LiveReport, trajectory_source
+    from sbo.report.text import ReportContext
 
     method = "" if plan.run.method == "surrogate" else f" (method {plan.run.method})"
     note, flight_targets = "", {}
@@ -220,10 +220,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"{prog}: error: {exc}", file=sys.stderr)
         return 2
 
-    from sbo import export
     from sbo.methods import make_method
-    from sbo.report_live import RefreshingEvaluator
-    from sbo.store import StoreError
+    from sbo.report.live import RefreshingEvaluator
+    from sbo.store import export
+    from sbo.store.store import StoreError
 
     live = _live_report(plan, problem, loop_cfg)
     refreshing = RefreshingEvaluator(evaluator)

@@ -8,7 +8,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
-from sbo.fingerprint import jsonable
+from sbo.store.fingerprint import jsonable
 
 __all__ = ["IterationStats", "Point", "Result"]
 

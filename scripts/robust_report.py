@@ -149,7 +149,7 @@ def render(doc: dict) -> str:
         "through N dispersion draws: draws `0 .. N-1` of `robust.seed` (common random numbers, "
         "the same N days for every query) of the default dispersion set at `robust.turbulence` "
         "(or `robust.dispersions`, a file or table; docs/dispersions.md). The loop sees one task "
-        "per query, as always; an `sbo.expansion.ExpandingEvaluator` between the loop and the "
+        "per query, as always; an `sbo.evaluators.expansion.ExpandingEvaluator` between the loop and the "
         "evaluator (processes or Dask) expands it into N flight tasks `<query>/draw/<j>`, runs "
         "them all in parallel, stores each flight as it lands in the run `<run_id>/flights` of "
         "the same store file, and once a query's N flights are stored gives the loop their "
@@ -176,7 +176,7 @@ def render(doc: dict) -> str:
         f"* both optimisations: `--initial {b['initial']} --iterations {b['iterations']} "
         f"--workers {b['workers']} --seed 0` (default tuning and search);",
         f"* held-out: {b['heldout']} draws of seed {b['heldout_seed']} (never used in the "
-        "optimisation) per i-load set, `python -m twin.montecarlo --seed "
+        "optimisation) per i-load set, `python -m sbo.montecarlo --seed "
         f"{b['heldout_seed']} --n {b['heldout']} --turbulence {b['turbulence']}`.",
         "",
         "| run | evaluations | flights | wall, s | best loss | stop |",
@@ -197,11 +197,11 @@ def render(doc: dict) -> str:
         "",
         *_loss_table(doc),
         "",
-        "Touchdown outputs over the landed flights (`twin.montecarlo` summary):",
+        "Touchdown outputs over the landed flights (`sbo.landing.montecarlo` summary):",
         "",
         *_output_table(doc),
         "",
-        "Exceedance probabilities (`twin.montecarlo` summary):",
+        "Exceedance probabilities (`sbo.landing.montecarlo` summary):",
         "",
         *_exceedance_table(doc),
         "",

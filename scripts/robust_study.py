@@ -3,7 +3,7 @@
 1. ``python -m sbo.optimize`` still air, and ``python -m sbo.optimize --robust N`` (draws
    ``0 .. N-1`` of seed ``--draw-seed``), with the same loop budget and seed;
 2. the nominal i-loads, the still-air optimum and the robust optimum, each flown through the
-   same **held-out** draws (``python -m twin.montecarlo --seed HELDOUT``; a seed the optimiser
+   same **held-out** draws (``python -m sbo.montecarlo --seed HELDOUT``; a seed the optimiser
    never used): mean, sigma, 99 % quantile of the per-flight landing loss and of every output,
    and the exceedance probabilities;
 3. the surrogate-target comparison behind ``robust.surrogate``: ``loss`` vs ``stats`` on a
@@ -32,10 +32,10 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from sbo.landing.montecarlo.summary import OUTPUTS as MONTECARLO_OUTPUTS  # noqa: E402
 from sbo.landing.spec import LANDING_OUTPUTS, LANDING_TOLERANCES, landing_objective  # noqa: E402
 from sbo.problems.protocol import Outcome  # noqa: E402
-from sbo.robust import RobustConfig, flight_losses, statistic_of  # noqa: E402
-from twin.montecarlo.summary import OUTPUTS as MONTECARLO_OUTPUTS  # noqa: E402
+from sbo.problems.robust import RobustConfig, flight_losses, statistic_of  # noqa: E402
 from twin.version import source_state  # noqa: E402
 
 ENV = dict(os.environ, OMP_NUM_THREADS="1", MKL_NUM_THREADS="1")
@@ -85,7 +85,7 @@ def montecarlo(out: Path, iloads: dict | None, args: argparse.Namespace, n: int)
         if iloads is not None:
             (out / "iloads.json").write_text(json.dumps({"iloads": iloads}, indent=1))
             arg = str(out / "iloads.json")
-        cmd = [sys.executable, "-m", "twin.montecarlo", "--iloads", arg, "--n", str(n)]
+        cmd = [sys.executable, "-m", "sbo.montecarlo", "--iloads", arg, "--n", str(n)]
         cmd += ["--seed", str(args.heldout_seed), "--turbulence", args.turbulence]
         cmd += ["--workers", str(args.workers), "--out", str(out), "--quiet"]
         if (out / "store.sqlite").exists():

@@ -5,7 +5,7 @@ Usage::
     python scripts/studies.py [--smoke] [--out DIR] [--only NAME,...] [--workers N] [--quiet]
                               [--store PATH] [--results PATH | --no-results] [--render-only]
 
-Default (``make studies``): every analysis of :mod:`sbo.studies` on the landing problem, outputs in
+Default (``make studies``): every analysis of :mod:`sbo.landing.studies` on the landing problem, outputs in
 docs/figures/studies, simulations in runs/studies/store.sqlite (an interrupted run resumes from
 it), and the studies section of docs/RESULTS.md rewritten. ``--smoke``: a budget of seconds, into
 runs/studies-smoke (RESULTS.md untouched unless ``--results`` is given). ``--render-only``:
@@ -24,7 +24,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from sbo.studies import (  # noqa: E402
+from sbo.landing.studies import (  # noqa: E402
     ANALYSES,
     StudyConfig,
     analytic_problems,

@@ -7,8 +7,8 @@ and the Monte Carlo driver do), then the twin flies that reference through draw
 index)`` gives the same flight in any process, so every query sees the same N days (common random
 numbers) and a resumed run flies nothing twice.
 
-:class:`RobustLandingProblem` is the expanded problem the loop optimises (:mod:`sbo.expansion`):
-its query's outcome is :func:`sbo.robust.aggregate` of the member flights, scored with the
+:class:`RobustLandingProblem` is the expanded problem the loop optimises (:mod:`sbo.evaluators.expansion`):
+its query's outcome is :func:`sbo.problems.robust.aggregate` of the member flights, scored with the
 landing objective of one flight (:func:`~sbo.landing.landing_objective`) and the goal tolerances
 (:data:`~sbo.landing.LANDING_TOLERANCES`). Its :meth:`~RobustLandingProblem.evaluate` flies the N
 flights serially (same result, no per-flight storage).
@@ -33,7 +33,7 @@ from sbo.landing.spec import (
 )
 from sbo.objective import Objective
 from sbo.problems.protocol import Outcome
-from sbo.robust import RobustConfig, aggregate, robust_objective, robust_output_names
+from sbo.problems.robust import RobustConfig, aggregate, robust_objective, robust_output_names
 
 __all__ = [
     "DispersedFlight",
@@ -167,7 +167,7 @@ class RobustLandingProblem:
         return (*(float(v) for v in x), float(j))
 
     def aggregate(self, outcomes: list[Outcome]) -> Outcome:
-        """The query's outcome from its N flights (in draw order): :func:`sbo.robust.aggregate`."""
+        """The query's outcome from its N flights (in draw order): :func:`sbo.problems.robust.aggregate`."""
         return aggregate(outcomes, self.flight_objective, self.flight_tolerances, self.config)
 
     def evaluate(self, x: np.ndarray) -> Outcome:

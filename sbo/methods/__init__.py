@@ -6,7 +6,7 @@ The interface (:class:`Method`) is the loop's: ``ask()`` returns the evaluations
 :class:`~sbo.result.Result` (``results.json``, which names the method and its settings in
 ``"method"``). :class:`sbo.Loop` implements it for the surrogate method;
 :class:`~sbo.methods.driver.BaselineMethod` implements it for every baseline by driving a
-unit-cube ask/tell :class:`~sbo.baselines.Baseline` through the same loop machinery (initial
+unit-cube ask/tell :class:`~sbo.methods.baselines.Baseline` through the same loop machinery (initial
 design, store, evaluator, stopping, history, resume).
 
 =======================  =====================================================================
@@ -31,7 +31,7 @@ method                   what
 A baseline's options come from the ``[method]`` table of the config (e.g. ``sigma0 = 0.1``);
 its seed is derived from the run's seed (:func:`baseline_seed`). The ensemble's options come from
 the same table (``batch = 4``, ``kappa = 1.0``, ...; :class:`~sbo.methods.ensemble.EnsembleOptions`;
-``--batch`` sets ``batch``) and its queries have their own keys (:func:`sbo.keys.ensemble_key`).
+``--batch`` sets ``batch``) and its queries have their own keys (:func:`sbo.store.keys.ensemble_key`).
 """
 
 from __future__ import annotations
@@ -40,8 +40,8 @@ from collections.abc import Callable, Mapping
 from typing import Any, Protocol
 
 from sbo.config import LoopConfig
+from sbo.methods.proposal import derive_seed
 from sbo.objective import Objective
-from sbo.proposal import derive_seed
 
 __all__ = ["METHODS", "Method", "baseline_seed", "make_baseline_for", "make_method"]
 
@@ -63,7 +63,7 @@ class Method(Protocol):
 
 
 def _cls(name: str) -> Callable[..., Any]:
-    import sbo.baselines as b
+    import sbo.methods.baselines as b
 
     return {
         "sobol": b.SobolSearch,
@@ -129,7 +129,7 @@ def make_baseline_for(
         kw["objective"] = objective
     kw.update(options or {})
     if name.startswith("hebo"):
-        from sbo.baselines.hebo_search import hebo_available
+        from sbo.methods.baselines.hebo_search import hebo_available
 
         if not hebo_available():
             raise ValueError(
@@ -169,7 +169,7 @@ def make_method(
         Unknown method, an option the method does not take, or options for ``surrogate``
         (configured by the ``[loop]``/``[search]``/... sections instead).
     """
-    from sbo.loop import Loop
+    from sbo.methods.loop import Loop
 
     config = config or LoopConfig()
     if name == "surrogate":

@@ -1,13 +1,13 @@
 """A unit-cube ask/tell baseline driven through the loop's machinery: :class:`BaselineMethod`.
 
 :class:`BaselineMethod` is a :class:`sbo.Loop` whose proposals come from a
-:class:`~sbo.baselines.Baseline` instead of the MLP surrogate. Everything else is the loop's:
+:class:`~sbo.methods.baselines.Baseline` instead of the MLP surrogate. Everything else is the loop's:
 the nominal and the Sobol initial design (same keys, same points for the same seed and size, so
 every method starts from the same data), the store (each evaluation stored as it finishes), the
-evaluator, the stopping criteria (:mod:`sbo.stopping`), the history and the
+evaluator, the stopping criteria (:mod:`sbo.methods.stopping`), the history and the
 :class:`~sbo.result.Result`.
 
-Keys: the method's queries are ``baseline/<method>/%06d`` (:func:`sbo.keys.baseline_key`, source
+Keys: the method's queries are ``baseline/<method>/%06d`` (:func:`sbo.store.keys.baseline_key`, source
 ``baseline``), so several methods can share one run's initial data in one store without mixing.
 
 Resume: a baseline is a deterministic function of its seed and the data told to it, so the
@@ -26,16 +26,16 @@ from typing import Any
 
 import numpy as np
 
-from sbo.baselines.common import (
+from sbo.methods.baselines.common import (
     Baseline,
     initial_records,
     record_outputs,
     to_physical,
     to_unit,
 )
-from sbo.keys import baseline_prefix
-from sbo.loop import Loop
+from sbo.methods.loop import Loop
 from sbo.result import Result
+from sbo.store.keys import baseline_prefix
 
 __all__ = ["BaselineMethod"]
 

@@ -1,15 +1,15 @@
 """The ``ensemble`` method: K-member MLP ensemble, acquisition on the objective, trust region, batches.
 
-Every iteration ``b`` (a batch of q queries, keys ``ensemble/q<q>/%06d``, :func:`sbo.keys.ensemble_key`;
+Every iteration ``b`` (a batch of q queries, keys ``ensemble/q<q>/%06d``, :func:`sbo.store.keys.ensemble_key`;
 query ``j`` belongs to iteration ``j // q``):
 
-1. train a fresh :class:`~sbo.ensemble.Ensemble` on the successful records of the initial data
+1. train a fresh :class:`~sbo.models.ensemble.Ensemble` on the successful records of the initial data
    and of iterations ``< b`` (failures never enter the regression), and, when some evaluations
-   failed, the product's feasibility classifier (:func:`sbo.proposal.feasibility_model`, policy
+   failed, the product's feasibility classifier (:func:`sbo.methods.proposal.feasibility_model`, policy
    ``"classifier"``) on all of them;
-2. replay the trust region (:mod:`sbo.trust_region`) over the losses of iterations ``< b`` and
+2. replay the trust region (:mod:`sbo.search.trust_region`) over the losses of iterations ``< b`` and
    centre it on the best point;
-3. minimise the acquisition (:mod:`sbo.acquisition`; default ensemble Thompson sampling: every
+3. minimise the acquisition (:mod:`sbo.search.acquisition`; default ensemble Thompson sampling: every
    start minimises the loss of one randomly drawn member; ``"lcb"``: ``mean - kappa * std`` of
    the members' losses) plus ``feasibility_weight * -log p(ok | x)`` from ``starts`` points
    (Sobol in the region and the best point) by projected Adam inside the region;
@@ -35,18 +35,18 @@ from typing import Any
 import numpy as np
 import torch
 
-from sbo.acquisition import Acquisition, member_losses, minimise, select_batch
-from sbo.ensemble import Ensemble
 from sbo.evaluators import Task
-from sbo.keys import NOMINAL, ensemble_prefix, initial_index, initial_key, is_initial_data
-from sbo.loop import Loop
 from sbo.methods.ensemble_options import INITIAL_RULES, EnsembleOptions
-from sbo.proposal import derive_seed, feasibility_model
+from sbo.methods.loop import Loop
+from sbo.methods.proposal import derive_seed, feasibility_model
+from sbo.methods.stopping import no_proposal_reason, stop_before
+from sbo.models.ensemble import Ensemble
+from sbo.models.surrogate import torch_threads
 from sbo.result import IterationStats, Result, iteration_stats
-from sbo.search import sobol
-from sbo.stopping import no_proposal_reason, stop_before
-from sbo.surrogate import torch_threads
-from sbo.trust_region import TrustRegionState, region, replay
+from sbo.search.acquisition import Acquisition, member_losses, minimise, select_batch
+from sbo.search.input_search import sobol
+from sbo.search.trust_region import TrustRegionState, region, replay
+from sbo.store.keys import NOMINAL, ensemble_prefix, initial_index, initial_key, is_initial_data
 
 __all__ = ["INITIAL_RULES", "EnsembleMethod", "EnsembleOptions"]
 

@@ -8,10 +8,10 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
-from sbo.acquisition import ACQUISITIONS
 from sbo.config import ConfigError, from_dict
-from sbo.ensemble import EnsembleConfig
-from sbo.trust_region import TrustRegionConfig
+from sbo.models.ensemble import EnsembleConfig
+from sbo.search.acquisition import ACQUISITIONS
+from sbo.search.trust_region import TrustRegionConfig
 
 __all__ = ["INITIAL_RULES", "EnsembleOptions"]
 
@@ -28,7 +28,7 @@ class EnsembleOptions:
     batch : int
         Queries per iteration q (``--batch``).
     acquisition : str
-        One of :data:`sbo.acquisition.ACQUISITIONS` (default ``"thompson"``).
+        One of :data:`sbo.search.acquisition.ACQUISITIONS` (default ``"thompson"``).
     kappa : float
         LCB exploration weight (``acquisition = "lcb"``).
     starts, steps : int
@@ -44,7 +44,7 @@ class EnsembleOptions:
     initial_rule : str
         ``"fixed"``: the initial design is ``n_initial`` Sobol points. ``"adaptive"``: it
         starts with them and grows by ``initial_chunk`` points of the same Sobol sequence while
-        the ensemble's out-of-bag error (:meth:`sbo.ensemble.Ensemble.oob_error`) on the
+        the ensemble's out-of-bag error (:meth:`sbo.models.ensemble.Ensemble.oob_error`) on the
         design still falls by more than ``initial_tol`` (relative) per chunk, up to
         ``initial_max`` points. The extra points count against the query budget.
     initial_chunk, initial_max : int

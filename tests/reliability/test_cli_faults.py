@@ -73,20 +73,20 @@ def test_every_failure_kind_is_stored_with_reason_and_run_completes(tmp_path):
 def test_surrogate_never_trains_on_nan(tmp_path, monkeypatch, policy):
     import faults
 
-    from sbo.cli import parse
     from sbo.evaluators import make_evaluator
-    from sbo.loop import Loop
-    from sbo.store import Store
+    from sbo.landing.optimize_cli import parse
+    from sbo.methods.loop import Loop
+    from sbo.store.store import Store
 
     seen = []
-    real_fit = __import__("sbo.surrogate", fromlist=["Surrogate"]).Surrogate.fit
+    real_fit = __import__("sbo.models.surrogate", fromlist=["Surrogate"]).Surrogate.fit
 
     def checked_fit(self, X, Y, seed):
         assert np.isfinite(X).all() and np.isfinite(Y).all(), "NaN/inf in training data"
         seen.append(len(X))
         return real_fit(self, X, Y, seed)
 
-    monkeypatch.setattr("sbo.surrogate.Surrogate.fit", checked_fit)
+    monkeypatch.setattr("sbo.models.surrogate.Surrogate.fit", checked_fit)
     monkeypatch.setenv("SBO_TEST_DELAY", "0")
     problem = faults.FaultyQuadratic()
     plan = parse(["--initial", "16", "--iterations", "3", *FAST])

@@ -39,7 +39,7 @@ def test_workers_give_the_same_store_content_and_result(runs):
 
 
 def test_store_digest_is_backend_independent(runs):
-    from sbo.store import Store
+    from sbo.store.store import Store
 
     digests = set()
     for out in runs.values():

@@ -10,7 +10,7 @@ import pytest
 from scipy.stats import qmc
 
 from sbo.evaluators import ProcessEvaluator, SerialEvaluator, Task
-from sbo.store import EvaluationRecord, Store, fingerprint_of
+from sbo.store.store import EvaluationRecord, Store, fingerprint_of
 
 pytestmark = pytest.mark.timeout(600)
 

@@ -1,4 +1,4 @@
-"""Acquisitions through an ensemble (:mod:`sbo.acquisition`): LCB (kappa = 0 is the members' mean
+"""Acquisitions through an ensemble (:mod:`sbo.search.acquisition`): LCB (kappa = 0 is the members' mean
 objective), EI, Thompson; the projected multi-start search; the greedy separated batch."""
 
 import numpy as np
@@ -7,7 +7,9 @@ import torch
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from sbo.acquisition import (
+from sbo.models.ensemble import Ensemble, EnsembleConfig
+from sbo.problems.analytic import LandingLike
+from sbo.search.acquisition import (
     Acquisition,
     expected_improvement,
     lcb,
@@ -15,9 +17,7 @@ from sbo.acquisition import (
     minimise,
     select_batch,
 )
-from sbo.ensemble import Ensemble, EnsembleConfig
-from sbo.problems.analytic import LandingLike
-from sbo.search import sobol
+from sbo.search.input_search import sobol
 
 LOSSES = torch.tensor([[1.0, 4.0], [3.0, 0.0], [2.0, 2.0]], dtype=torch.float64)  # K=3, S=2
 

@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from sbo.baselines import (
+from sbo.methods.baselines import (
     BASELINES,
     SobolSearch,
     initial_records,
@@ -15,7 +15,7 @@ from sbo.baselines import (
     run_baseline,
     to_unit,
 )
-from sbo.baselines.curves import (
+from sbo.methods.baselines.curves import (
     band,
     best_so_far,
     curves_from_records,
@@ -24,11 +24,11 @@ from sbo.baselines.curves import (
     speedup,
     summarize,
 )
-from sbo.keys import NOMINAL, baseline_key, initial_key, iteration_key, source_of
 from sbo.problems.analytic import FailingRegion, Quadratic
 from sbo.problems.protocol import Outcome
-from sbo.search import sobol
-from sbo.store import EvaluationRecord, Store, fingerprint_of
+from sbo.search.input_search import sobol
+from sbo.store.keys import NOMINAL, baseline_key, initial_key, iteration_key, source_of
+from sbo.store.store import EvaluationRecord, Store, fingerprint_of
 
 GP = {"num_restarts": 2, "raw_samples": 64, "maxiter": 30}
 FAST = {
@@ -265,7 +265,7 @@ def test_curves_from_records_separates_the_methods():
 
 
 def test_random_search_queries_is_one_over_the_hit_share():
-    from sbo.baselines.curves import random_search_queries
+    from sbo.methods.baselines.curves import random_search_queries
 
     losses = [0.5, 0.2, math.inf, 0.1, 0.9, 0.3, 0.05, 1.0]
     r = random_search_queries(0.2, losses)
@@ -286,7 +286,7 @@ def test_relative_final_and_wins():
 
 
 def test_queries_to_fraction_of_the_initial_best():
-    from sbo.baselines.curves import queries_to_fraction
+    from sbo.methods.baselines.curves import queries_to_fraction
 
     c = np.array([[1.0, 0.95, 0.8, 0.8], [2.0, 2.0, 2.0, 2.0], [0.5, 0.4, 0.4, 0.3]])
     t = queries_to_fraction(c, 0.81)  # levels 0.81, 1.62, 0.405

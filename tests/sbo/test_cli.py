@@ -125,7 +125,7 @@ def test_config_file_sets_values(tmp_path):
 
 
 def test_batch_flag_sets_the_ensemble_batch_option(tmp_path):
-    from sbo.cli import parse
+    from sbo.landing.optimize_cli import parse
 
     cfg = write(tmp_path, "[method]\nbatch = 2\nkappa = 0.5\n")
     plan = parse(["--method", "ensemble", "--config", cfg, "--batch", "4", "--initial", "27"])

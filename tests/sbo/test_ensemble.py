@@ -1,4 +1,4 @@
-"""The batched MLP ensemble (:mod:`sbo.ensemble`): fits the data, its spread grows away from the
+"""The batched MLP ensemble (:mod:`sbo.models.ensemble`): fits the data, its spread grows away from the
 data, one stacked model with K members, deterministic per seed, validated settings."""
 
 import numpy as np
@@ -8,9 +8,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from sbo.config import ConfigError
-from sbo.ensemble import Ensemble, EnsembleConfig
+from sbo.models.ensemble import Ensemble, EnsembleConfig
 from sbo.problems.analytic import Branin, LandingLike
-from sbo.search import sobol
+from sbo.search.input_search import sobol
 
 SMALL = EnsembleConfig(members=6, width=32, epochs=300)
 

@@ -1,9 +1,9 @@
-"""The key scheme of a run (:mod:`sbo.keys`): formats, kinds, sources, iterations."""
+"""The key scheme of a run (:mod:`sbo.store.keys`): formats, kinds, sources, iterations."""
 
 import pytest
 
-from sbo import keys
-from sbo.keys import (
+from sbo.store import keys
+from sbo.store.keys import (
     NOMINAL,
     SOURCES,
     baseline_key,

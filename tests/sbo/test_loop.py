@@ -7,14 +7,14 @@ import pytest
 
 from sbo.config import LoopConfig, SearchConfig, StopConfig, TrainConfig, TuningConfig
 from sbo.evaluators import SerialEvaluator, Task
-from sbo.keys import ITERATION_PREFIX, NOMINAL, baseline_key, initial_key, iteration_key
-from sbo.loop import Loop
+from sbo.methods.loop import Loop
+from sbo.methods.proposal import derive_seed
+from sbo.models.surrogate import HyperParams
 from sbo.problems.analytic import FailingRegion, LandingLike, NaNRegion, Quadratic
 from sbo.problems.protocol import Outcome
-from sbo.proposal import derive_seed
 from sbo.result import Result
-from sbo.store import MEMORY, Store, fingerprint_of
-from sbo.surrogate import HyperParams
+from sbo.store.keys import ITERATION_PREFIX, NOMINAL, baseline_key, initial_key, iteration_key
+from sbo.store.store import MEMORY, Store, fingerprint_of
 
 
 def fast(**kw) -> LoopConfig:
@@ -255,7 +255,7 @@ def test_classifier_policy_keeps_proposals_out_of_the_failing_region():
 
 
 def test_feasibility_model_learns_a_boundary():
-    from sbo.feasibility import FeasibilityModel
+    from sbo.models.feasibility import FeasibilityModel
 
     bounds = np.array([[0.0, 1.0], [0.0, 1.0]])
     X = sobol_points(200, bounds)
@@ -267,7 +267,7 @@ def test_feasibility_model_learns_a_boundary():
 
 
 def sobol_points(n, bounds, seed=0):
-    from sbo.search import sobol
+    from sbo.search.input_search import sobol
 
     return sobol(n, bounds, seed)
 
@@ -291,9 +291,9 @@ def test_resume_with_failures_and_classifier_equals_uninterrupted(tmp_path):
 
 
 def test_loop_ignores_baseline_records_in_a_shared_store(tmp_path):
-    from sbo.loop import Loop
+    from sbo.methods.loop import Loop
     from sbo.problems.analytic import get_problem
-    from sbo.store import EvaluationRecord, Store
+    from sbo.store.store import EvaluationRecord, Store
 
     problem = get_problem("quadratic")
     with Store(tmp_path / "s.sqlite") as store:

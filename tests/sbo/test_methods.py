@@ -8,14 +8,14 @@ import math
 import numpy as np
 import pytest
 
-from sbo.baselines import make_baseline, run_baseline
 from sbo.config import LoopConfig, SearchConfig, StopConfig, TuningConfig
-from sbo.keys import baseline_prefix, is_initial_data
 from sbo.methods import METHODS, baseline_seed, make_method
+from sbo.methods.baselines import make_baseline, run_baseline
 from sbo.optimize import main
 from sbo.problems.analytic import Quadratic
 from sbo.problems.protocol import Outcome
-from sbo.store import Store
+from sbo.store.keys import baseline_prefix, is_initial_data
+from sbo.store.store import Store
 
 #: small acquisition optimisations so the suite stays fast
 FAST = {
@@ -198,7 +198,7 @@ def test_constrained_hebo_is_hebo_until_a_failure_is_seen():
 
 def test_constrained_hebo_options_are_checked():
     pytest.importorskip("hebo", reason="optional extra 'hebo' not installed")
-    from sbo.baselines import HEBOConstrained
+    from sbo.methods.baselines import HEBOConstrained
 
     with pytest.raises(ValueError, match="candidates"):
         HEBOConstrained(2, 0, candidates=1)

@@ -9,7 +9,12 @@ import numpy as np
 import pytest
 
 from sbo.config import LoopConfig, StopConfig, TuningConfig
-from sbo.keys import (
+from sbo.methods import make_method
+from sbo.methods.ensemble import EnsembleMethod, EnsembleOptions
+from sbo.optimize import main
+from sbo.problems.analytic import LandingLike, Quadratic
+from sbo.problems.protocol import Outcome
+from sbo.store.keys import (
     ensemble_key,
     ensemble_prefix,
     is_initial_data,
@@ -17,12 +22,7 @@ from sbo.keys import (
     kind_of,
     source_of,
 )
-from sbo.methods import make_method
-from sbo.methods.ensemble import EnsembleMethod, EnsembleOptions
-from sbo.optimize import main
-from sbo.problems.analytic import LandingLike, Quadratic
-from sbo.problems.protocol import Outcome
-from sbo.store import Store
+from sbo.store.store import Store
 
 #: small and fast settings (the defaults are measured in docs/ensemble.md)
 FAST = {"members": 4, "width": 16, "epochs": 60, "starts": 16, "steps": 30}

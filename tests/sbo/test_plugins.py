@@ -24,7 +24,7 @@ from sbo.problems import (  # noqa: E402
     load_problem,
     to_outcome,
 )
-from sbo.store import fingerprint_of  # noqa: E402
+from sbo.store.store import fingerprint_of  # noqa: E402
 
 SPACE = dict(inputs={"a": [0.0, 1.0], "b": [-1.0, 1.0]}, outputs=["f", "g"])
 CMD = [sys.executable, str(REL / "sim_cmd.py")]

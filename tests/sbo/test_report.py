@@ -18,9 +18,9 @@ from hypothesis import strategies as st
 
 from sbo.optimize import main
 from sbo.problems.analytic import Quadratic
-from sbo.report import write_report
-from sbo.report_live import LiveReport
-from sbo.report_text import ReportContext, fmt, input_rows, stop_sentence
+from sbo.report.live import LiveReport
+from sbo.report.run_report import write_report
+from sbo.report.text import ReportContext, fmt, input_rows, stop_sentence
 from sbo.result import IterationStats, Point, Result
 
 FAST = "--problem quadratic --initial 16 --iterations 3 --trials 0 --starts 16 --steps 60 --quiet"

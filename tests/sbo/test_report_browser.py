@@ -136,7 +136,7 @@ def test_report_page_loads_with_every_figure_and_no_error(browser, landing_run):
 
 def test_running_page_reloads_itself(browser, landing_run, tmp_path):
     """The page written during a run carries the reload tag and still loads cleanly."""
-    from sbo.report import write_report
+    from sbo.report.run_report import write_report
     from sbo.result import Result
 
     res = Result.load_json(landing_run / "results.json")

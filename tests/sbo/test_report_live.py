@@ -12,14 +12,14 @@ import time
 
 import pytest
 
-import sbo.report as report_module
-import sbo.report_html as html_module
-import sbo.report_live as live_module
+import sbo.report.html as html_module
+import sbo.report.live as live_module
+import sbo.report.run_report as report_module
 from sbo.optimize import main
 from sbo.problems.analytic import Quadratic
-from sbo.report_html import write_atomic
-from sbo.report_live import LiveReport, RefreshingEvaluator
-from sbo.report_text import ReportContext
+from sbo.report.html import write_atomic
+from sbo.report.live import LiveReport, RefreshingEvaluator
+from sbo.report.text import ReportContext
 from sbo.result import Point, Result
 
 FAST = [

@@ -10,13 +10,12 @@ import pytest
 
 from sbo.config import ConfigError
 from sbo.evaluators import SerialEvaluator, Task
-from sbo.expansion import ExpandingEvaluator, is_expanded, member_run_id
-from sbo.keys import draw_key
+from sbo.evaluators.expansion import ExpandingEvaluator, is_expanded, member_run_id
 from sbo.landing.spec import LANDING_OUTPUTS, LANDING_TOLERANCES, landing_objective
 from sbo.objective import Objective
 from sbo.optimize import main
 from sbo.problems.protocol import Outcome
-from sbo.robust import (
+from sbo.problems.robust import (
     RobustConfig,
     aggregate,
     failure_loss_of,
@@ -25,7 +24,8 @@ from sbo.robust import (
     robust_output_names,
     statistic_of,
 )
-from sbo.store import MEMORY, Store
+from sbo.store.keys import draw_key
+from sbo.store.store import MEMORY, Store
 
 # ------------------------------------------------------------------ statistics
 
@@ -174,7 +174,7 @@ def test_robust_needs_the_landing_problem(tmp_path, capsys):
 
 
 def test_flag_overrides_the_table():
-    from sbo.cli import parse
+    from sbo.landing.optimize_cli import parse
 
     assert parse([]).robust is None
     assert parse(["--robust", "8"]).robust == RobustConfig(n=8)

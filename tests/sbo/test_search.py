@@ -4,7 +4,7 @@ import numpy as np
 import torch
 
 from sbo.objective import Objective
-from sbo.search import InputSearch, SearchConfig, sobol
+from sbo.search.input_search import InputSearch, SearchConfig, sobol
 
 
 class Wavy1D:

@@ -1,4 +1,4 @@
-"""Contract and fault tests of :class:`sbo.store.Store` (durability, locking, compatibility)."""
+"""Contract and fault tests of :class:`sbo.store.store.Store` (durability, locking, compatibility)."""
 
 from __future__ import annotations
 
@@ -17,10 +17,10 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from sbo.export import export_csv, export_parquet
-from sbo.keys import initial_key
 from sbo.problems.protocol import Outcome
-from sbo.store import (
+from sbo.store.export import export_csv, export_parquet
+from sbo.store.keys import initial_key
+from sbo.store.store import (
     MEMORY,
     DuplicateKeyError,
     EvaluationRecord,
@@ -200,7 +200,7 @@ def test_second_opener_other_process_refused(tmp_path):
     with Store(path, run_id="r"):
         res = child(
             f"""
-            from sbo.store import Store, StoreLockedError
+            from sbo.store.store import Store, StoreLockedError
             try:
                 Store({str(path)!r}, run_id="r")
             except StoreLockedError as e:
@@ -219,7 +219,7 @@ def test_lock_of_killed_process_does_not_block_resume(tmp_path):
             textwrap.dedent(
                 f"""
                 import sys, time
-                from sbo.store import Store, EvaluationRecord
+                from sbo.store.store import Store, EvaluationRecord
                 s = Store({str(path)!r}, run_id="r")
                 s.add(EvaluationRecord("k0", "r", -1, "initial", 0, (1.0,), (2.0,), "ok", "", 0.0))
                 print("READY", flush=True)
@@ -349,7 +349,7 @@ def test_disk_full_mid_run_is_clear_and_loses_nothing(tmp_path):
     res = child(
         f"""
         import resource, signal
-        from sbo.store import Store, EvaluationRecord, StoreError
+        from sbo.store.store import Store, EvaluationRecord, StoreError
         signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
         s = Store({str(path)!r}, run_id="r", min_free_bytes=0)
         resource.setrlimit(resource.RLIMIT_FSIZE, (200_000, 200_000))
@@ -385,7 +385,7 @@ def test_kill9_during_writes_loses_no_acknowledged_record(tmp_path):
             "-c",
             textwrap.dedent(
                 f"""
-                from sbo.store import Store, EvaluationRecord
+                from sbo.store.store import Store, EvaluationRecord
                 s = Store({str(path)!r}, run_id="r")
                 i = 0
                 while True:
@@ -423,7 +423,7 @@ def test_two_processes_sharing_one_file_with_different_runs(tmp_path):
     Store(path).close()
     code = f"""
         import sys
-        from sbo.store import Store, EvaluationRecord
+        from sbo.store.store import Store, EvaluationRecord
         run = sys.argv[1]
         with Store({str(path)!r}, run_id=run) as s:
             for i in range(150):

@@ -5,9 +5,9 @@ import pytest
 
 from sbo.config import LoopConfig, SearchConfig, StopConfig, TuningConfig
 from sbo.evaluators import SerialEvaluator
-from sbo.loop import Loop
+from sbo.methods.loop import Loop
 from sbo.problems.analytic import LandingLike
-from sbo.search import sobol
+from sbo.search.input_search import sobol
 
 pytestmark = pytest.mark.slow
 

@@ -3,10 +3,10 @@
 import numpy as np
 import pytest
 
-from sbo.search import sobol
-from sbo.surrogate import HyperParams, Surrogate, TrainConfig
+from sbo.models.surrogate import HyperParams, Surrogate, TrainConfig
+from sbo.models.tuning import TuningConfig, tune
+from sbo.search.input_search import sobol
 from sbo.testing import SurrogateContract
-from sbo.tuning import TuningConfig, tune
 
 
 class TestSurrogateContract(SurrogateContract):

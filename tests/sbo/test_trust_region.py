@@ -1,4 +1,4 @@
-"""The TuRBO-style trust region (:mod:`sbo.trust_region`): grows on success, shrinks on failure,
+"""The TuRBO-style trust region (:mod:`sbo.search.trust_region`): grows on success, shrinks on failure,
 restarts below the minimum, TuRBO's failure tolerance, and a state that is a pure function of the
 told history."""
 
@@ -10,7 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from sbo.config import ConfigError
-from sbo.trust_region import (
+from sbo.search.trust_region import (
     TrustRegionConfig,
     fail_tolerance,
     region,

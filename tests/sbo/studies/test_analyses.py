@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 from sbo.config import SearchConfig, TrainConfig
-from sbo.store import Store
-from sbo.studies import ANALYSES, StudyConfig, analytic_problems, run_studies
-from sbo.studies.report import BEGIN, END
+from sbo.landing.studies import ANALYSES, StudyConfig, analytic_problems, run_studies
+from sbo.landing.studies.report import BEGIN, END
+from sbo.store.store import Store
 
 
 def _tiny() -> StudyConfig:

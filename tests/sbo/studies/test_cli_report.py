@@ -5,8 +5,8 @@ from pathlib import Path
 
 import pytest
 
-from sbo.studies.compare import agreement_rows
-from sbo.studies.report import BEGIN, END, splice
+from sbo.landing.studies.compare import agreement_rows
+from sbo.landing.studies.report import BEGIN, END, splice
 
 ROOT = Path(__file__).resolve().parents[3]
 

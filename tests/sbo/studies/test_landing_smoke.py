@@ -6,7 +6,7 @@ import re
 import pytest
 
 from sbo.config import SearchConfig, TrainConfig, TuningConfig
-from sbo.studies import StudyConfig, landing_problems, run_studies
+from sbo.landing.studies import StudyConfig, landing_problems, run_studies
 
 
 def _tiny() -> StudyConfig:
@@ -59,7 +59,7 @@ def test_every_analysis_smoke_on_the_twin(tmp_path):
     import importlib.util
     from pathlib import Path
 
-    from sbo.studies import ANALYSES
+    from sbo.landing.studies import ANALYSES
 
     script = Path(__file__).resolve().parents[3] / "scripts" / "studies.py"
     spec = importlib.util.spec_from_file_location("studies_script", script)

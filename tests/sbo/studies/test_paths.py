@@ -3,11 +3,11 @@
 import numpy as np
 
 from sbo.config import SearchConfig
-from sbo.feasibility import FeasibilityModel
+from sbo.landing.studies.paths import recorded_search
+from sbo.models.feasibility import FeasibilityModel
+from sbo.models.surrogate import Surrogate
 from sbo.problems.analytic import LandingLike
-from sbo.search import InputSearch, sobol
-from sbo.studies.paths import recorded_search
-from sbo.surrogate import Surrogate
+from sbo.search.input_search import InputSearch, sobol
 
 
 def _model():

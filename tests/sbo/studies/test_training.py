@@ -6,11 +6,11 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from sbo.config import HyperParams, TrainConfig
-from sbo.studies.config import StudyConfig
-from sbo.studies.datasize import knee
-from sbo.studies.sensitivity import binned_index
-from sbo.studies.training import RecordingSurrogate, score_predictions
-from sbo.surrogate import Surrogate
+from sbo.landing.studies.config import StudyConfig
+from sbo.landing.studies.datasize import knee
+from sbo.landing.studies.sensitivity import binned_index
+from sbo.landing.studies.training import RecordingSurrogate, score_predictions
+from sbo.models.surrogate import Surrogate
 
 
 def _data(n=120, d=5, seed=0):

@@ -1,4 +1,4 @@
-"""python -m twin.montecarlo: outputs, resume, kill -9, bad input, and equality with twin.fly."""
+"""python -m sbo.montecarlo: outputs, resume, kill -9, bad input, and equality with twin.fly."""
 
 from __future__ import annotations
 
@@ -18,12 +18,12 @@ from hypothesis import strategies as st
 import alip
 import twin
 from sbo.evaluators import SerialEvaluator
-from sbo.store import MEMORY, Store
+from sbo.landing.montecarlo.cli import main
+from sbo.landing.montecarlo.problem import DispersedLanding
+from sbo.landing.montecarlo.run import RUN_ID, MonteCarloConfig, run_montecarlo
+from sbo.landing.montecarlo.summary import OUTPUTS
+from sbo.store.store import MEMORY, Store
 from twin.dispersions import Dispersions
-from twin.montecarlo.cli import main
-from twin.montecarlo.problem import DispersedLanding
-from twin.montecarlo.run import RUN_ID, MonteCarloConfig, run_montecarlo
-from twin.montecarlo.summary import OUTPUTS
 
 ROOT = Path(__file__).resolve().parents[3]
 
@@ -98,7 +98,7 @@ def _no_turb(tmp_path: Path) -> str:
 
 def test_kill_9_then_resume_equals_uninterrupted(tmp_path, store_rows):
     env = dict(os.environ, OMP_NUM_THREADS="1")
-    cmd = [sys.executable, "-m", "twin.montecarlo", "--n", "24", "--quiet", "--workers", "2"]
+    cmd = [sys.executable, "-m", "sbo.montecarlo", "--n", "24", "--quiet", "--workers", "2"]
     ref = tmp_path / "ref"
     subprocess.run([*cmd, "--out", str(ref)], check=True, env=env, cwd=ROOT, capture_output=True)
     cut = tmp_path / "cut"

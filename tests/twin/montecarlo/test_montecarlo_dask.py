@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from twin.montecarlo.cli import main
+from sbo.landing.montecarlo.cli import main
 
 
 def _kill_when(rows, path: Path, n: int, proc, deadline_s: float = 120.0) -> threading.Thread:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from twin.montecarlo.summary import OUTPUTS, Flight, Limits, output_statistics, summarize
+from sbo.landing.montecarlo.summary import OUTPUTS, Flight, Limits, output_statistics, summarize
 from twin.runway import Runway
 
 

@@ -1,0 +1,204 @@
+"""``python -m sbo.montecarlo``: fly an i-load set through Monte Carlo dispersions.
+
+Writes into ``--out``: ``store.sqlite`` (every flight, as it finishes), ``summary.json``,
+``report.md`` with PNG figures and a CSV of each figure's numbers. Exit codes: 0 done, 2 bad
+input (one line naming the field), 1 store or disk failure mid-run (resumable), 130
+interrupted (continue with ``--resume``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+__all__ = ["main"]
+
+PROG = "python -m sbo.montecarlo"
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> None:  # one line, exit 2
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+def _positive_int(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+    if v < 1:
+        raise argparse.ArgumentTypeError(f"must be >= 1, got {v}")
+    return v
+
+
+def _seed(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+    if not 0 <= v < 2**31:
+        raise argparse.ArgumentTypeError(f"must be in [0, 2**31), got {v}")
+    return v
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = _Parser(prog=PROG, description=__doc__.split("\n\n")[0])
+    p.add_argument("--iloads", default="nominal", help="'nominal' or a JSON/TOML i-load file")
+    p.add_argument("--aero", default="", help="aero scales, e.g. drag=1.11,lift=0.99")
+    p.add_argument("--n", type=_positive_int, default=1000, help="flights (default 1000)")
+    p.add_argument("--dispersions", default=None, metavar="TOML", help="dispersion file")
+    p.add_argument(
+        "--turbulence",
+        default=None,
+        choices=("none", "light", "moderate", "severe"),
+        help="turbulence level at full MIL-spec intensity (default: the file's, else moderate)",
+    )
+    p.add_argument("--seed", type=_seed, default=0, help="seed of the draws (default 0)")
+    p.add_argument("--workers", type=_positive_int, default=1, help="worker processes")
+    p.add_argument("--dask", default=None, metavar="ADDRESS", help="Dask scheduler or 'local'")
+    p.add_argument("--timeout", type=float, default=None, metavar="S", help="per-flight timeout")
+    p.add_argument("--out", default="runs/montecarlo", help="output directory")
+    p.add_argument("--resume", action="store_true", help="continue the run in --out")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    return p
+
+
+def _config(args: argparse.Namespace) -> Any:
+    from alip.cli import load_iloads_arg
+    from sbo.landing.montecarlo.run import MonteCarloConfig
+    from twin.cli import parse_aero
+    from twin.dispersions import Dispersions
+    from twin.vehicle import Vehicle
+
+    iloads = load_iloads_arg(args.iloads)
+    try:
+        vehicle = Vehicle(**parse_aero(args.aero))
+    except ValueError as exc:  # name the flag: a scale outside the twin's range
+        msg = str(exc)
+        raise ValueError(msg if msg.startswith("--aero") else f"--aero: {msg}") from None
+    dispersions = (
+        Dispersions.from_file(args.dispersions) if args.dispersions else Dispersions.default()
+    )
+    if args.turbulence is not None:
+        dispersions = Dispersions(sources=dispersions.sources, turbulence=args.turbulence)
+    return MonteCarloConfig(
+        iloads=iloads, vehicle=vehicle, dispersions=dispersions, n=args.n, seed=args.seed
+    )
+
+
+def _open_store(config: Any, problem: Any, out: Path, resume: bool) -> Any:
+    from sbo.landing.montecarlo.run import RUN_ID
+    from sbo.store.store import Store
+
+    path = out / "store.sqlite"
+    if resume and not path.exists():
+        raise ValueError(f"--resume: store {path} does not exist")
+    store = Store(path, run_id=RUN_ID, fingerprint=config.fingerprint(problem), create=not resume)
+    if not resume and len(store) > 0:
+        n = len(store)
+        store.close()
+        raise ValueError(
+            f"store {path} already holds {n} flights; pass --resume to continue it or use "
+            "another --out"
+        )
+    return store
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point; returns the exit code."""
+    args = build_parser().parse_args(argv)
+    from alip import InfeasibleILoads, solve
+    from alip.errors import ILoadsError
+    from sbo.evaluators import EvaluatorError, make_evaluator
+    from sbo.landing.montecarlo.problem import DispersedLanding
+    from sbo.store.errors import StoreError
+    from twin.dispersions import DispersionsError
+
+    out = Path(args.out)
+    try:
+        config = _config(args)
+        try:
+            reference = solve(config.iloads)
+        except InfeasibleILoads as exc:
+            raise ValueError(f"--iloads: ALIP cannot plan these i-loads: {exc}") from None
+        problem = DispersedLanding(
+            reference, config.vehicle, config.dispersions, config.seed, config.n, config.runway
+        )
+        out.mkdir(parents=True, exist_ok=True)
+        evaluator = make_evaluator(args.workers, args.dask, args.timeout)
+        try:
+            store = _open_store(config, problem, out, args.resume)
+        except BaseException:
+            evaluator.close()
+            raise
+    except (ValueError, ILoadsError, DispersionsError, EvaluatorError, StoreError, OSError) as exc:
+        first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        print(f"{PROG}: error: {first}", file=sys.stderr)
+        return 2
+    return _fly(args, config, reference, store, evaluator, out)
+
+
+def _fly(args: Any, config: Any, reference: Any, store: Any, evaluator: Any, out: Path) -> int:
+    from sbo.landing.montecarlo.report import write_report
+    from sbo.landing.montecarlo.run import run_montecarlo, write_summary
+    from sbo.store.errors import StoreError
+    from twin.version import source_state
+
+    t0 = time.perf_counter()
+    already = len(store)
+    try:
+        with store:
+            from tqdm.auto import tqdm
+
+            bar = tqdm(
+                total=config.n,
+                initial=min(already, config.n),
+                disable=args.quiet,
+                desc="flights",
+                unit="flight",
+            )
+            try:
+                flights = run_montecarlo(
+                    config, reference, store, evaluator, on_flight=lambda _f: bar.update(1)
+                )
+            except KeyboardInterrupt:
+                print(
+                    f"\n{PROG}: interrupted; {len(store)} flights are in {out / 'store.sqlite'}; "
+                    "continue with --resume",
+                    file=sys.stderr,
+                )
+                return 130
+            finally:
+                bar.close()
+    except (StoreError, OSError) as exc:
+        first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        print(
+            f"{PROG}: error: {first}; finished flights are stored, continue with --resume",
+            file=sys.stderr,
+        )
+        return 1
+    finally:
+        evaluator.close()
+    summary = write_summary(
+        flights,
+        config,
+        out / "summary.json",
+        extra={
+            "iloads": config.iloads.to_dict(),
+            "vehicle": repr(config.vehicle),
+            "seed": config.seed,
+            "source": source_state(),
+            "wall_s": time.perf_counter() - t0,
+        },
+    )
+    title = f"Monte Carlo: {args.iloads} i-loads, {config.dispersions.turbulence} turbulence"
+    report = write_report(flights, summary, out, config.runway, config.limits, title)
+    ok = summary["statuses"].get("ok", 0)
+    sink = summary["outputs"]["sink_rate_fps"]["p99"]
+    sink_s = f", sink p99 {sink:.2f} ft/s" if sink is not None else ""
+    print(f"{PROG}: {summary['n']} flights, {ok} ok ({100 * ok / summary['n']:.1f} %){sink_s}")
+    print(f"{PROG}: report: {report}")
+    return 0

@@ -1,0 +1,158 @@
+"""The Monte Carlo driver: plan once, fly N dispersed draws on an evaluator, store every flight.
+
+Every flight is committed to the SQLite store (:class:`sbo.store.store.Store`, the optimiser's store)
+as it finishes, under the key ``mc/<index>``, with its draw as the input vector; ``--resume``
+flies only the indices not yet stored, so a killed run loses at most the flights in progress
+and repeats none. The store's fingerprint covers the i-loads, the vehicle, the dispersion set,
+the seed, the runway and the simulation version, so a resume with anything else is refused.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from sbo.evaluators import Evaluator, Task
+from sbo.landing.montecarlo.problem import DRAW_NAMES, DispersedLanding
+from sbo.landing.montecarlo.summary import OUTPUTS, Flight, Limits, summarize
+from sbo.store.fingerprint import fingerprint_of
+from sbo.store.keys import MONTECARLO_PREFIX, montecarlo_key
+from sbo.store.records import EvaluationRecord
+from sbo.store.store import Store
+from twin.dispersions import Dispersions
+from twin.runway import Runway
+from twin.vehicle import Vehicle
+from twin.version import simulation_version
+
+__all__ = [
+    "MonteCarloConfig",
+    "RUN_ID",
+    "flight_key",
+    "flight_of",
+    "load_flights",
+    "run_montecarlo",
+]
+
+#: Run id of a Monte Carlo run inside its store.
+RUN_ID = "montecarlo"
+#: Source tag of the stored flights (:data:`sbo.store.keys.SOURCES`).
+SOURCE = "montecarlo"
+
+
+def flight_key(index: int) -> str:
+    """Store key of flight ``index`` (:func:`sbo.store.keys.montecarlo_key`)."""
+    return montecarlo_key(index)
+
+
+@dataclass(frozen=True)
+class MonteCarloConfig:
+    """What a Monte Carlo run flies.
+
+    Attributes
+    ----------
+    iloads : alip.ILoads
+        The i-load set.
+    vehicle : twin.Vehicle
+        The vehicle before dispersions.
+    dispersions : twin.Dispersions
+        The dispersion set.
+    n : int
+        Number of flights (>= 1).
+    seed : int
+        Seed of the draws (>= 0).
+    runway : twin.Runway
+        Runway geometry.
+    limits : Limits
+        Limits of the exceedance probabilities.
+    """
+
+    iloads: Any
+    vehicle: Vehicle = field(default_factory=Vehicle)
+    dispersions: Dispersions = field(default_factory=Dispersions)
+    n: int = 1000
+    seed: int = 0
+    runway: Runway = field(default_factory=Runway)
+    limits: Limits = field(default_factory=Limits)
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.n, int) or isinstance(self.n, bool) or self.n < 1:
+            raise ValueError(f"n={self.n!r} must be an integer >= 1")
+        if not isinstance(self.seed, int) or isinstance(self.seed, bool) or self.seed < 0:
+            raise ValueError(f"seed={self.seed!r} must be an integer >= 0")
+
+    def fingerprint(self, problem: DispersedLanding) -> dict[str, Any]:
+        """What must match for ``--resume`` (``n`` may grow: more flights of the same draws)."""
+        return fingerprint_of(
+            problem,
+            iloads=self.iloads.to_dict(),
+            vehicle=repr(self.vehicle),
+            dispersions=self.dispersions.to_dict(),
+            seed=self.seed,
+            runway=self.runway.to_dict(),
+            simulation_version=simulation_version(),
+        )
+
+
+def _problem(config: MonteCarloConfig, reference: Any) -> DispersedLanding:
+    return DispersedLanding(
+        reference, config.vehicle, config.dispersions, config.seed, config.n, config.runway
+    )
+
+
+def flight_of(rec: EvaluationRecord) -> Flight:
+    """The :class:`Flight` of a stored record (input vector: index, then the draw)."""
+    draw = dict(zip(DRAW_NAMES, rec.inputs[1:], strict=True))
+    outputs = dict(zip(OUTPUTS, rec.outputs, strict=True)) if rec.outputs else None
+    return Flight(int(rec.inputs[0]), rec.status, rec.reason, outputs, draw)
+
+
+def load_flights(store: Store) -> list[Flight]:
+    """Every stored flight, in index order (keys are zero-padded)."""
+    recs = sorted(store.records(), key=lambda r: r.key)
+    return [flight_of(r) for r in recs if r.key.startswith(MONTECARLO_PREFIX)]
+
+
+def run_montecarlo(
+    config: MonteCarloConfig,
+    reference: Any,
+    store: Store,
+    evaluator: Evaluator,
+    on_flight: Callable[[Flight], None] | None = None,
+) -> list[Flight]:
+    """Fly every index of ``range(config.n)`` not yet in ``store``; return all flights.
+
+    Parameters
+    ----------
+    reference : alip.Reference
+        ALIP's solution for ``config.iloads``.
+    store : Store
+        Opened with ``config.fingerprint(...)`` (the CLI's ``_open_store``).
+    on_flight : callable, optional
+        Called after each flight is stored (progress).
+    """
+    problem = _problem(config, reference)
+    done = {r.key for r in store.records()}
+    tasks = [
+        Task(flight_key(i), problem.vector(i)) for i in range(config.n) if flight_key(i) not in done
+    ]
+    for task, outcome in evaluator.run(problem, tasks):
+        rec = EvaluationRecord.from_outcome(
+            task.key, store.run_id, -1, SOURCE, config.seed, task.x, outcome
+        )
+        store.add(rec)
+        if on_flight is not None:
+            on_flight(flight_of(rec))
+    return [f for f in load_flights(store) if f.index < config.n]
+
+
+def write_summary(
+    flights: Iterable[Flight], config: MonteCarloConfig, path: Path, extra: dict | None = None
+) -> dict[str, Any]:
+    """Write ``summary.json`` and return it."""
+    doc = summarize(list(flights), config.runway, config.limits, config.dispersions.to_dict())
+    doc.update(extra or {})
+    path.write_text(json.dumps(doc, indent=2, sort_keys=False) + "\n")
+    return doc

@@ -1,0 +1,304 @@
+"""Command line of ``python -m sbo.optimize``: parse flags and the TOML config into a run plan.
+
+Precedence: built-in defaults < ``--config`` TOML < flags. Every invalid flag, key or value is a
+:class:`~sbo.config.ConfigError` that :func:`sbo.optimize.main` turns into exit code 2 with a
+one-line message. TOML layout (every section and key optional; unknown keys are errors)::
+
+    [run]        problem, method, seed, out, store, run_id, workers, dask, timeout_s, aero, quiet
+    [method]     options of a baseline method (e.g. sigma0 = 0.1; see :mod:`sbo.methods`) or of
+                 the ensemble method (batch = 4, kappa = 1.0, ...; ``--batch`` sets batch)
+    [loop]       n_initial, max_iterations, retune_every, failure_policy
+    [hyper]      n_layers, width, lr, batch_size, weight_decay   (used when tuning.n_trials = 0)
+    [train]      max_epochs, patience, val_fraction, threads
+    [tuning]     n_trials, layers, width, lr, batch_sizes, weight_decay
+    [search]     starts, steps, lr, momentum, clamp, duplicate_tol, threads
+    [stop]       tolerances = {output = tol, ...}, patience, min_improvement, repeat_tol
+    [objective]  targets = {...}, scales = {...}, weights = {...}, alpha
+    [problem]    for run.problem = "module:function" or "cmd:<command>": inputs, outputs, nominal,
+                 ... (passed to :func:`sbo.problems.load_problem`)
+    [robust]     n, seed, statistic, beta, k, failure_loss, surrogate, turbulence, dispersions
+                 (a file name or a table); landing problem only (:class:`sbo.problems.robust.RobustConfig`)
+
+``--robust N`` (or a ``[robust]`` table) scores every query over N dispersed flights
+(docs/robust.md); ``--robust N`` overrides ``robust.n``. A robust run's initial design defaults
+to :data:`sbo.problems.robust.ROBUST_N_INITIAL` (100) points instead of 400, as each costs N flights.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import tomllib
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from sbo.config import (
+    ConfigError,
+    HyperParams,
+    LoopConfig,
+    SearchConfig,
+    StopConfig,
+    TrainConfig,
+    TuningConfig,
+    from_dict,
+)
+from sbo.problems.robust import ROBUST_N_INITIAL, RobustConfig
+
+__all__ = ["RunPlan", "build_parser", "parse"]
+
+_SECTIONS = (
+    "run",
+    "problem",
+    "loop",
+    "hyper",
+    "train",
+    "tuning",
+    "search",
+    "stop",
+    "objective",
+    "robust",
+    "method",
+)
+
+
+@dataclass(frozen=True)
+class RunSettings:
+    """The ``[run]`` section: what to optimise, where to store it, how to evaluate."""
+
+    problem: str = "landing"
+    method: str = "surrogate"
+    seed: int = 0
+    out: str = "runs/sbo"
+    store: str = ""
+    run_id: str = "default"
+    workers: int = 1
+    dask: str = ""
+    timeout_s: float = 0.0
+    aero: str = ""
+    quiet: bool = False
+
+    def __post_init__(self) -> None:
+        if not self.problem:
+            raise ConfigError("run.problem must not be empty")
+        if self.workers < 1:
+            raise ConfigError(f"--workers must be >= 1, got {self.workers}")
+        if self.timeout_s < 0:
+            raise ConfigError(f"--timeout must be >= 0 s, got {self.timeout_s}")
+        if self.seed < 0:
+            raise ConfigError(f"--seed must be >= 0, got {self.seed}")
+
+
+@dataclass(frozen=True)
+class ObjectiveSettings:
+    """The ``[objective]`` section; missing entries come from the problem's default objective."""
+
+    targets: dict[str, float] = field(default_factory=dict)
+    scales: dict[str, float] = field(default_factory=dict)
+    weights: dict[str, float] = field(default_factory=dict)
+    alpha: float | None = None
+
+
+@dataclass(frozen=True)
+class RunPlan:
+    """Everything ``python -m sbo.optimize`` needs."""
+
+    run: RunSettings
+    loop: LoopConfig
+    objective: ObjectiveSettings
+    resume: bool = False
+    overwrite: bool = False
+    problem_config: dict[str, Any] = field(default_factory=dict)
+    robust: RobustConfig | None = None
+    method_options: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def out_dir(self) -> Path:
+        return Path(self.run.out)
+
+    @property
+    def store_path(self) -> Path:
+        return Path(self.run.store) if self.run.store else self.out_dir / "store.sqlite"
+
+
+def _positive_int(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+    if v < 0:
+        raise argparse.ArgumentTypeError(f"{text!r} must be >= 0")
+    return v
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argparse parser (argparse errors exit 2)."""
+    p = argparse.ArgumentParser(
+        prog="python -m sbo.optimize",
+        description="Surrogate-based optimisation of a black-box simulation (default: the landing "
+        "problem, i-loads -> ALIP -> digital twin). Writes store.sqlite, results.json, report.md "
+        "and plots into --out.",
+    )
+    a = p.add_argument
+    a("--config", metavar="TOML", help="TOML config file (sections: " + ", ".join(_SECTIONS) + ")")
+    a(
+        "--problem",
+        help="landing | an analytic problem (landing-like, quadratic, branin, "
+        "rosenbrock, ...) | module:function (a Python callable; [problem] in the config gives "
+        "inputs/outputs) | cmd:COMMAND (external program exchanging JSON)",
+    )
+    a(
+        "--method",
+        metavar="NAME",
+        help="optimiser: surrogate (default) | ensemble | sobol | botorch | botorch-exclude | "
+        "botorch-constrained | botorch-composite | cmaes | cmaes-resample | hebo "
+        "(options in [method]; docs/benchmarks.md, docs/ensemble.md)",
+    )
+    a(
+        "--batch",
+        type=_positive_int,
+        metavar="Q",
+        help="--method ensemble: queries per iteration, evaluated in parallel (default 1; "
+        "sets [method] batch; --iterations counts iterations of Q queries)",
+    )
+    a("--initial", type=_positive_int, metavar="N", help="initial Sobol design size (default 400)")
+    a("--iterations", type=_positive_int, metavar="N", help="max surrogate iterations (default 30)")
+    a("--starts", type=_positive_int, metavar="N", help="search start vectors (default 100)")
+    a("--steps", type=_positive_int, metavar="N", help="search SGD steps (default 500)")
+    a("--trials", type=_positive_int, metavar="N", help="Optuna trials (default 16; 0 = no tuning)")
+    a("--workers", type=_positive_int, metavar="N", help="parallel simulations (default 1)")
+    a("--dask", metavar="ADDRESS", help="Dask scheduler address, or 'local' for a LocalCluster")
+    a("--timeout", type=float, metavar="S", help="per-simulation timeout, s (default none)")
+    a("--store", metavar="FILE", help="SQLite store (default OUT/store.sqlite)")
+    a("--run-id", metavar="ID", help="run id inside the store (default 'default')")
+    a("--resume", action="store_true", help="continue the run in the store")
+    a("--overwrite", action="store_true", help="delete an existing store for this run first")
+    a(
+        "--aero",
+        metavar="K=V,...",
+        help="twin aero scales, e.g. drag=1.11,lift=0.99,pitch_moment=1.13",
+    )
+    a(
+        "--robust",
+        type=_positive_int,
+        metavar="N",
+        help="robust design: score every query over N dispersed flights (CVaR 90 %% of the "
+        "per-flight landing loss by default; [robust] in the config sets the rest; the "
+        "initial design defaults to 100 points)",
+    )
+    a("--seed", type=_positive_int, metavar="N", help="root seed (default 0)")
+    a("--out", metavar="DIR", help="output directory (default runs/sbo)")
+    a("--quiet", action="store_true", help="no progress bars")
+    return p
+
+
+def _load_toml(path: str) -> dict[str, Any]:
+    try:
+        with open(path, "rb") as fh:
+            data = tomllib.load(fh)
+    except FileNotFoundError:
+        raise ConfigError(f"config file {path} not found") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"config file {path} is not valid TOML: {exc}") from None
+    unknown = sorted(set(data) - set(_SECTIONS))
+    if unknown:
+        raise ConfigError(
+            f"unknown config section(s) {unknown} in {path}; known: {list(_SECTIONS)}"
+        )
+    for name, value in data.items():
+        if not isinstance(value, Mapping):
+            raise ConfigError(f"config [{name}] must be a table")
+    return data
+
+
+def _merge(base: Mapping[str, Any], **over: Any) -> dict[str, Any]:
+    out = dict(base)
+    out.update({k: v for k, v in over.items() if v is not None})
+    return out
+
+
+def parse(argv: Sequence[str] | None = None) -> RunPlan:
+    """Parse flags (and the config they name) into a :class:`RunPlan`.
+
+    Raises
+    ------
+    SystemExit(2)
+        Bad flag syntax (argparse).
+    ConfigError
+        Bad config key or value.
+    """
+    args = build_parser().parse_args(argv)
+    data = _load_toml(args.config) if args.config else {}
+    run = from_dict(
+        RunSettings,
+        _merge(
+            data.get("run", {}),
+            problem=args.problem,
+            method=args.method,
+            seed=args.seed,
+            out=args.out,
+            store=args.store,
+            run_id=args.run_id,
+            workers=args.workers,
+            dask=args.dask,
+            timeout_s=args.timeout,
+            aero=args.aero,
+            quiet=True if args.quiet else None,
+        ),
+        "run",
+    )
+    loop_table = dict(data.get("loop", {}))
+    if "seed" in loop_table:
+        raise ConfigError("put the seed in [run] (or pass --seed), not in [loop]")
+    for section in ("hyper", "train", "stop", "search", "tuning"):
+        if section in loop_table:
+            raise ConfigError(f"[loop] must not contain {section!r}; use a [{section}] section")
+    loop_d = _merge(
+        loop_table, n_initial=args.initial, max_iterations=args.iterations, seed=run.seed
+    )
+    if "n_initial" not in loop_d and (args.robust is not None or "robust" in data):
+        loop_d["n_initial"] = ROBUST_N_INITIAL  # N flights per query: a smaller design
+    loop = from_dict(LoopConfig, loop_d, "loop")
+    loop = dataclasses.replace(
+        loop,
+        hyper=from_dict(HyperParams, data.get("hyper", {}), "hyper"),
+        train=from_dict(TrainConfig, data.get("train", {}), "train"),
+        tuning=from_dict(
+            TuningConfig, _merge(data.get("tuning", {}), n_trials=args.trials), "tuning"
+        ),
+        search=from_dict(
+            SearchConfig,
+            _merge(data.get("search", {}), starts=args.starts, steps=args.steps),
+            "search",
+        ),
+        stop=from_dict(StopConfig, data.get("stop", {}), "stop"),
+    )
+    objective = from_dict(ObjectiveSettings, data.get("objective", {}), "objective")
+    if args.resume and args.overwrite:
+        raise ConfigError("--resume and --overwrite exclude each other")
+    robust = _robust(data.get("robust"), args.robust)
+    method_options = dict(data.get("method", {}))
+    if args.batch is not None:
+        if run.method != "ensemble":
+            raise ConfigError(f"--batch applies to --method ensemble, not {run.method!r}")
+        if args.batch < 1:
+            raise ConfigError(f"--batch must be >= 1, got {args.batch}")
+        method_options["batch"] = args.batch
+    return RunPlan(
+        run=run,
+        loop=loop,
+        objective=objective,
+        resume=args.resume,
+        overwrite=args.overwrite,
+        problem_config=dict(data.get("problem", {})),
+        robust=robust,
+        method_options=method_options,
+    )
+
+
+def _robust(table: Mapping[str, Any] | None, n: int | None) -> RobustConfig | None:
+    """The robust settings of ``[robust]`` and ``--robust N`` (None: not robust)."""
+    if table is None and n is None:
+        return None
+    return RobustConfig.from_mapping(_merge(table or {}, n=n))

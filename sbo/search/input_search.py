@@ -1,0 +1,158 @@
+"""Batch input search through a trained surrogate (paper, section "Optimization").
+
+``starts`` scrambled-Sobol start vectors inside the box are optimised together, as one batch, by
+SGD with momentum on the objective ``g(f_hat(x))`` with gradients from autograd. The search works
+in normalised coordinates ``u = (x - lo) / (hi - lo)`` so one learning rate suits every input; the
+soft bound penalty keeps the inputs in the box and, by default, they are also clamped to it after
+each step. Each start keeps the best point it visited; the candidate proposed is the one with the
+lowest surrogate loss that is not (within ``duplicate_tol``) a point already evaluated.
+"""
+
+from __future__ import annotations
+
+import time
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+from scipy.stats import qmc
+
+from sbo.config import SearchConfig
+from sbo.models.surrogate import torch_threads
+from sbo.objective import Objective
+
+__all__ = ["InputSearch", "SearchConfig", "SearchResult", "sobol"]
+
+
+def sobol(n: int, bounds: np.ndarray, seed: int) -> np.ndarray:
+    """Scrambled Sobol sample of ``n`` points in the box ``bounds`` (d, 2); shape (n, d)."""
+    bounds = np.asarray(bounds, dtype=float)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)  # "balance properties" for n != 2**m
+        u = qmc.Sobol(d=len(bounds), scramble=True, seed=np.random.default_rng(seed)).random(n)
+    return qmc.scale(u, bounds[:, 0], bounds[:, 1]) if n else np.empty((0, len(bounds)))
+
+
+@dataclass(frozen=True)
+class SearchResult:
+    """Outcome of one search.
+
+    Attributes
+    ----------
+    x : ndarray, shape (d,) or None
+        Proposed input (physical units), ``None`` if every candidate duplicates an evaluated point.
+    loss : float
+        Surrogate objective at ``x`` (inf if ``x`` is None).
+    candidates : ndarray, shape (starts, d)
+        Best point visited by each start, sorted by ascending surrogate loss.
+    losses : ndarray, shape (starts,)
+        Their surrogate losses.
+    n_duplicates : int
+        Candidates rejected as already evaluated.
+    wall_s : float
+        Search wall time, s.
+    """
+
+    x: np.ndarray | None
+    loss: float
+    candidates: np.ndarray
+    losses: np.ndarray
+    n_duplicates: int
+    wall_s: float
+
+
+class InputSearch:
+    """Minimise ``objective(surrogate(x)) + penalty(x)`` from many starts at once.
+
+    Parameters
+    ----------
+    config : SearchConfig
+        Search settings.
+    """
+
+    def __init__(self, config: SearchConfig | None = None) -> None:
+        self.config = config or SearchConfig()
+
+    def run(
+        self,
+        surrogate,
+        objective: Objective,
+        bounds: np.ndarray,
+        seed: int,
+        exclude: np.ndarray | None = None,
+        feasibility=None,
+        feasibility_weight: float = 1.0,
+    ) -> SearchResult:
+        """Run the search.
+
+        Parameters
+        ----------
+        surrogate : object with ``forward(x: Tensor (..., d)) -> Tensor (..., n)``
+            Trained, differentiable model in physical units.
+        objective : Objective
+            Loss to minimise.
+        bounds : ndarray, shape (d, 2)
+            Input box, physical units.
+        seed : int
+            Seeds the Sobol start vectors.
+        exclude : ndarray, shape (M, d), optional
+            Already evaluated inputs (physical units) that must not be proposed again.
+        feasibility : object with ``penalty(x: Tensor (..., d)) -> Tensor (...)``, optional
+            E.g. :class:`sbo.models.feasibility.FeasibilityModel`; ``feasibility_weight * penalty(x)``
+            (``-log p(ok | x)``) is added to the loss.
+        """
+        cfg = self.config
+        t0 = time.perf_counter()
+        bounds = np.asarray(bounds, dtype=float)
+        lo, width = bounds[:, 0], bounds[:, 1] - bounds[:, 0]
+        u0 = (sobol(cfg.starts, bounds, seed) - lo) / width
+        with torch_threads(cfg.threads):
+            lo_t, w_t = torch.from_numpy(lo), torch.from_numpy(width)
+            unit = torch.tensor([[0.0, 1.0]], dtype=torch.float64).expand(len(lo), 2)
+            u = torch.from_numpy(u0).requires_grad_(True)
+            opt = torch.optim.SGD([u], lr=cfg.lr, momentum=cfg.momentum)
+            best_u = u.detach().clone()
+            best_loss = torch.full((cfg.starts,), float("inf"), dtype=torch.float64)
+            for step in range(cfg.steps + 1):
+                opt.zero_grad(set_to_none=True)
+                x = lo_t + u * w_t
+                # the penalty on u against [0, 1] is the penalty on x normalised by the width
+                loss = objective.torch(surrogate.forward(x), u, unit)
+                if feasibility is not None:
+                    loss = loss + feasibility_weight * feasibility.penalty(x)
+                with torch.no_grad():
+                    better = loss < best_loss
+                    best_loss = torch.where(better, loss, best_loss)
+                    best_u = torch.where(better[:, None], u, best_u)
+                if step == cfg.steps:
+                    break
+                loss.sum().backward()
+                opt.step()
+                if cfg.clamp:
+                    with torch.no_grad():
+                        u.clamp_(0.0, 1.0)
+        u_best = np.clip(best_u.numpy(), 0.0, 1.0)
+        cand = lo + u_best * width
+        # re-score the (clipped) candidates without the penalty they no longer violate
+        with torch.no_grad(), torch_threads(cfg.threads):
+            xc = torch.from_numpy(cand)
+            losses = objective.torch(surrogate.forward(xc))
+            if feasibility is not None:
+                losses = losses + feasibility_weight * feasibility.penalty(xc)
+            losses = losses.numpy()
+        order = np.argsort(losses, kind="stable")
+        cand, losses = cand[order], losses[order]
+        n_dup, chosen = 0, None
+        ex = None if exclude is None or len(exclude) == 0 else (np.asarray(exclude) - lo) / width
+        for i in range(len(cand)):
+            if ex is not None:
+                dist = np.max(np.abs(ex - u_best[order[i]]), axis=1).min()
+                if dist <= cfg.duplicate_tol:
+                    n_dup += 1
+                    continue
+            chosen = i
+            break
+        x = None if chosen is None else cand[chosen].copy()
+        loss = float("inf") if chosen is None else float(losses[chosen])
+        return SearchResult(x, loss, cand, losses, n_dup, time.perf_counter() - t0)
