@@ -72,7 +72,7 @@ def build(problem: str):
         from sbo.landing import build_landing_problem
 
         return build_landing_problem()
-    from sbo.problems.analytic import get_problem
+    from sbo.landing.standin import get_problem
 
     return get_problem(problem)
 

@@ -61,7 +61,7 @@ def build_problem(name: str) -> Any:
         from sbo.landing import LandingProblem
 
         return LandingProblem()
-    from sbo.problems.analytic import get_problem
+    from sbo.landing.standin import get_problem
 
     return get_problem(name)
 

@@ -22,8 +22,8 @@ import numpy as np
 
 def overhead(n_points: int, reps: int, hyper=None) -> dict[str, float]:
     from sbo.config import LoopConfig
+    from sbo.landing.standin import LandingLike
     from sbo.models.surrogate import Surrogate
-    from sbo.problems.analytic import LandingLike
     from sbo.search.input_search import InputSearch, sobol
 
     cfg = LoopConfig()
@@ -90,8 +90,8 @@ def main() -> None:
     rows = [(n, "default", None) for n in (400, 500)]
     if args.tuned:
         from sbo.config import LoopConfig
+        from sbo.landing.standin import LandingLike
         from sbo.models.tuning import tune
-        from sbo.problems.analytic import LandingLike
         from sbo.search.input_search import sobol
 
         p, cfg = LandingLike(), LoopConfig()
@@ -114,7 +114,7 @@ def main() -> None:
 
         problem, label = LandingProblem(), "landing (ALIP + twin)"
     else:
-        from sbo.problems.analytic import LandingLike
+        from sbo.landing.standin import LandingLike
 
         problem, label = LandingLike(delay_s=args.delay), f"landing-like, {args.delay} s sleep"
     print(f"\n## evaluation throughput ({label}; {args.tasks} tasks)\n")

@@ -82,7 +82,7 @@ def build_problem(name: str) -> Any:
         return LandingProblem()
     if name in STUDY_PROBLEMS:
         return STUDY_PROBLEMS[name]()
-    from sbo.problems.analytic import get_problem
+    from sbo.landing.standin import get_problem
 
     return get_problem(name)
 

@@ -25,7 +25,10 @@ __all__ = ["build_objective", "build_problem", "main"]
 
 def build_problem(plan: RunPlan) -> Any:
     """The problem named by ``run.problem`` (landing, an analytic name, or module:function)."""
-    from sbo.problems.analytic import PROBLEMS, get_problem
+    from sbo.landing.standin import STANDINS, get_problem
+    from sbo.problems.analytic import PROBLEMS
+
+    analytic = sorted({**STANDINS, **PROBLEMS})
 
     name, aero = plan.run.problem, plan.run.aero
     if plan.robust is not None:
@@ -40,7 +43,7 @@ def build_problem(plan: RunPlan) -> Any:
         return build_landing_problem(aero)
     if aero:
         raise ConfigError(f"--aero applies to --problem landing only, not {name!r}")
-    if name in PROBLEMS:
+    if name in analytic:
         return get_problem(name)
     if ":" in name:
         try:
@@ -56,7 +59,7 @@ def build_problem(plan: RunPlan) -> Any:
             f"[problem] settings apply to module:function / cmd: problems, not {name!r}"
         )
     raise ConfigError(
-        f"unknown problem {name!r}; use landing, one of {sorted(PROBLEMS)}, or module:function"
+        f"unknown problem {name!r}; use landing, one of {analytic}, or module:function"
     )
 
 
@@ -179,7 +182,12 @@ def _live_report(plan: RunPlan, problem: Any, loop_cfg: Any) -> Any:
         flight_targets = LANDING_TARGETS
     context = ReportContext.of(problem, loop_cfg, note=note, flight_targets=flight_targets)
     title = f"SBO run: {plan.run.problem}{method}"
-    return LiveReport(plan.out_dir, title, context, trajectory_source(problem))
+    fly = trajectory_source(problem)
+    if fly is None:
+        return LiveReport(plan.out_dir, title, context)
+    from sbo.landing.report import trajectory_section
+
+    return LiveReport(plan.out_dir, title, context, fly, case_section=trajectory_section)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -1,7 +1,5 @@
 """The run report's figures (matplotlib, Agg), each a PNG next to a CSV with the plotted numbers.
 
-* :func:`plot_trajectories`: nominal and optimised ALIP references and twin flights overlaid
-  (altitude and speed against downrange, sink rate near touchdown, speedbrake);
 * :func:`plot_inputs`: the inputs normalised to their box (0 = lower bound, 1 = upper);
 * :func:`plot_accuracy`: the surrogate's held-out MAE per output over the iterations.
 
@@ -14,7 +12,6 @@ from __future__ import annotations
 
 import csv
 import io
-import math
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -23,21 +20,19 @@ from sbo.report.text import InputRow, unit_of
 from sbo.result import Result
 
 __all__ = [
-    "TRAJECTORY_FIELDS",
+    "CASE_COLOURS",
+    "csv_text",
+    "figure_unchanged",
     "new_figure",
     "plot_accuracy",
     "plot_inputs",
-    "plot_trajectories",
 ]
 
-#: Columns of ``trajectories.csv`` (one row per sample; ``case`` is nominal/optimised, ``source``
-#: alip (the reference) or twin (the flight)).
-TRAJECTORY_FIELDS = ("case", "source", "x_ft", "t_s", "h_ft", "keas", "sink_fps", "speedbrake_deg")
-_COLOURS = {"nominal": "C0", "optimised": "C3"}
-_NEAR_TOUCHDOWN_FT = 150.0  # the sink-rate panel shows heights below this, ft
+#: Line colour of each case of a run (the nominal and the optimised point).
+CASE_COLOURS = {"nominal": "C0", "optimised": "C3"}
 
 
-def _csv_text(header: Sequence[str], rows: Sequence[Sequence[Any]]) -> str:
+def csv_text(header: Sequence[str], rows: Sequence[Sequence[Any]]) -> str:
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(header)
@@ -46,7 +41,7 @@ def _csv_text(header: Sequence[str], rows: Sequence[Sequence[Any]]) -> str:
     return buf.getvalue()
 
 
-def _unchanged(cache: dict | None, name: str, key: str, png: Path) -> bool:
+def figure_unchanged(cache: dict | None, name: str, key: str, png: Path) -> bool:
     """True when ``cache`` says ``png`` was drawn from ``key`` (and it still exists)."""
     if cache is None:
         return False
@@ -70,103 +65,6 @@ def new_figure(width_in: float, height_in: float, dpi: int = 100):
     return fig
 
 
-def _series(traj: Any, part: str) -> dict:
-    return getattr(traj, part) or {}
-
-
-def _trajectory_key(trajectories: Mapping[str, Any], targets: Mapping[str, float]) -> str:
-    """A cheap fingerprint of the flights (status, outputs, ends of every series)."""
-    parts = []
-    for case, t in trajectories.items():
-        ends = {
-            f"{part}.{k}": (len(v), float(v[0]), float(v[-1])) if len(v) else (0,)
-            for part in ("reference", "flight")
-            for k, v in _series(t, part).items()
-        }
-        parts.append((case, t.status, sorted(t.outputs.items()), sorted(ends.items())))
-    return repr((parts, sorted(targets.items())))
-
-
-def plot_trajectories(
-    trajectories: Mapping[str, Any],
-    out_dir: Path,
-    cache: dict | None = None,
-    targets: Mapping[str, float] | None = None,
-) -> tuple[Path, Path]:
-    """``trajectories.png`` + ``trajectories.csv``: ALIP references and twin flights overlaid.
-
-    Parameters
-    ----------
-    trajectories : mapping of str to Trajectory
-        ``{"nominal": ..., "optimised": ...}`` (:class:`sbo.landing.Trajectory`-like: ``status``,
-        ``outputs``, ``reference`` and ``flight`` dicts of arrays; x ft, h ft, KEAS, sink rate
-        ft/s positive down, speedbrake deg).
-    out_dir : Path
-        Where both files go.
-    cache : dict, optional
-        See the module docstring.
-    targets : mapping of str to float, optional
-        Objective targets: ``sink_rate_fps`` is drawn as a line on the sink-rate panel.
-    """
-    from matplotlib.ticker import MaxNLocator
-
-    targets = dict(targets or {})
-    png, csv_path = out_dir / "trajectories.png", out_dir / "trajectories.csv"
-    titles = {c: f"{c}: {t.status}" for c, t in trajectories.items()}
-    if _unchanged(cache, "trajectories", _trajectory_key(trajectories, targets), png):
-        return png, csv_path
-    rows = []
-    for case, traj in trajectories.items():
-        for source, part in (("alip", "reference"), ("twin", "flight")):
-            s = _series(traj, part)
-            n = len(s.get("x_ft", ()))
-            rows += [
-                [case, source, *(float(s[c][i]) for c in TRAJECTORY_FIELDS[2:])] for i in range(n)
-            ]
-    csv_path.write_text(_csv_text(TRAJECTORY_FIELDS, rows))
-    fig = new_figure(11, 7.2)
-    ax = fig.subplots(2, 2)
-    # fixed margins: constrained or tight layout would double the drawing time of a refresh
-    fig.subplots_adjust(left=0.07, right=0.985, top=0.9, bottom=0.075, hspace=0.32, wspace=0.2)
-    panels = (
-        (ax[0, 0], "h_ft", "main-gear height (ft)", "altitude"),
-        (ax[0, 1], "keas", "equivalent airspeed (KEAS)", "speed"),
-        (ax[1, 0], "sink_fps", "sink rate (ft/s, positive down)", "sink rate near touchdown"),
-        (ax[1, 1], "speedbrake_deg", "speedbrake (deg)", "speedbrake"),
-    )
-    for a, col, ylabel, title in panels:
-        for case, traj in trajectories.items():
-            colour = _COLOURS.get(case, None)
-            for part, style, what in (("reference", "--", "ALIP"), ("flight", "-", "twin")):
-                s = _series(traj, part)
-                if not len(s.get("x_ft", ())):
-                    continue
-                x, y = s["x_ft"], s[col]
-                if col == "sink_fps":
-                    m = s["h_ft"] <= _NEAR_TOUCHDOWN_FT
-                    x, y = x[m], y[m]
-                a.plot(x, y, style, color=colour, lw=1.0 if part == "reference" else 1.4,
-                       label=f"{case} {what}")  # fmt: skip
-            sink = traj.outputs.get("sink_rate_fps", math.nan)
-            if col == "sink_fps" and math.isfinite(sink):
-                x_td = traj.outputs.get("downrange_ft", math.nan)
-                a.plot([x_td], [sink], "o", color=colour, ms=6,
-                       label=f"{case} touchdown {sink:.2f} ft/s")  # fmt: skip
-        if col == "sink_fps" and "sink_rate_fps" in targets:
-            target = targets["sink_rate_fps"]
-            a.axhline(target, ls=":", color="0.3", lw=1, label=f"target {target:g} ft/s")
-        a.xaxis.set_major_locator(MaxNLocator(7))  # -35000 ... 5000 ft: no crowded labels
-        a.set_xlabel("downrange x (ft, threshold at 0)")
-        a.set_ylabel(ylabel)
-        a.set_title(title)
-        a.grid(alpha=0.3)
-    ax[0, 0].legend(fontsize=8)
-    ax[1, 0].legend(fontsize=8)
-    fig.suptitle("ALIP reference (dashed) and twin flight (solid): " + ", ".join(titles.values()))
-    fig.savefig(png)
-    return png, csv_path
-
-
 def plot_inputs(
     rows: Sequence[InputRow], at_bound: float, out_dir: Path, cache: dict | None = None
 ) -> tuple[Path, Path]:
@@ -179,8 +77,8 @@ def plot_inputs(
     data = [
         [r.name, r.lo, r.hi, r.nominal, r.best, r.nominal_u, r.best_u, r.at_bound] for r in rows
     ]
-    text = _csv_text((*header, "at_bound"), data)
-    if _unchanged(cache, "inputs", text, png):
+    text = csv_text((*header, "at_bound"), data)
+    if figure_unchanged(cache, "inputs", text, png):
         return png, csv_path
     csv_path.write_text(text)
     width, height = 8.0, 0.34 * len(rows) + 1.5
@@ -225,8 +123,8 @@ def plot_accuracy(
     png, csv_path = out_dir / "accuracy.png", out_dir / "accuracy.csv"
     header = ["iteration", *(f"val_mae_{n}" for n in names)]
     data = [[h.iteration, *(float(v) for v in h.val_mae[: len(names)])] for h in history]
-    text = _csv_text(header, data)
-    if _unchanged(cache, "accuracy", text + repr(sorted(tolerances.items())), png):
+    text = csv_text(header, data)
+    if figure_unchanged(cache, "accuracy", text + repr(sorted(tolerances.items())), png):
         return png, csv_path
     csv_path.write_text(text)
     fig = new_figure(3.4 * len(names), 2.8)

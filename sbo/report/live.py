@@ -8,7 +8,7 @@ points the callback at :meth:`LiveReport.maybe_refresh` with the loop's ``result
 
 What a refresh costs the run: :meth:`LiveReport.maybe_refresh` runs on the loop's thread and
 only takes ``loop.result()`` and, when the nominal or best point changed, flies its trajectory
-(:meth:`sbo.landing.LandingProblem.trajectory`: one ALIP plan and one twin flight, once per input
+(the problem's ``trajectory(x)``, e.g. one plan and one flight of a simulation, once per input
 vector); the figures, ``report.md`` and ``report.html`` are drawn and written by one background
 thread (matplotlib's object API, no pyplot state), which always draws the latest state and skips
 the ones it did not get to. Figures whose numbers did not change are not drawn again. The final
@@ -25,7 +25,7 @@ from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
-from sbo.report.run_report import write_report
+from sbo.report.run_report import CaseSection, write_report
 from sbo.report.text import ReportContext
 from sbo.result import Result
 
@@ -50,8 +50,8 @@ BACKGROUND = True
 def trajectory_source(problem: Any) -> Callable[[Any], Any] | None:
     """The function that flies one input vector for the report, or None for other problems.
 
-    The landing problem's :meth:`~sbo.landing.LandingProblem.trajectory`; for a problem built on
-    one (e.g. the robust landing problem, ``problem.base``) that one's, in still air.
+    The problem's ``trajectory`` method; for a problem built on another one (``problem.base``,
+    e.g. a robust problem over its nominal one) that one's.
     """
     for candidate in (problem, getattr(problem, "base", None)):
         fly = getattr(candidate, "trajectory", None)
@@ -106,6 +106,8 @@ class LiveReport:
         Bounds, tolerances and stopping settings.
     fly : callable, optional
         ``fly(x) -> Trajectory`` (:func:`trajectory_source`); None: no trajectory figure.
+    case_section : CaseSection, optional
+        Draws the flown cases into the report (:data:`sbo.report.run_report.CaseSection`).
     min_interval_s : float, optional
         Least time between two refreshes during the run, s (default :data:`MIN_INTERVAL_S`).
     cost_factor : float, optional
@@ -126,11 +128,13 @@ class LiveReport:
         min_interval_s: float | None = None,
         cost_factor: float | None = None,
         background: bool | None = None,
+        case_section: CaseSection | None = None,
     ) -> None:
         self.out_dir = Path(out_dir)
         self.title = title
         self.context = context
         self.fly = fly
+        self.case_section = case_section
         self.min_interval_s = float(MIN_INTERVAL_S if min_interval_s is None else min_interval_s)
         self.cost_factor = float(COST_FACTOR if cost_factor is None else cost_factor)
         self.background = BACKGROUND if background is None else bool(background)
@@ -188,8 +192,8 @@ class LiveReport:
         return (
             f"Live report refreshes: {len(self.on_path)}, {path:.2f} s on the run's path in all "
             f"({100 * path / wall:.1f} % of the {wall:.0f} s so far): `loop.result()` median "
-            f"{res[len(res) // 2]:.3f} s, {self.n_flown} trajectory flights so far (ALIP + "
-            f"twin, once per new nominal or best point; this page's included) {self.fly_s:.2f} s. Pages drawn and written {where}: "
+            f"{res[len(res) // 2]:.3f} s, {self.n_flown} trajectory flights so far "
+            f"(once per new nominal or best point; this page's included) {self.fly_s:.2f} s. Pages drawn and written {where}: "
             f"{len(draw)}, median {draw[len(draw) // 2]:.3f} s, {sum(draw):.2f} s in all "
             f"({100 * sum(draw) / wall:.1f} % of the time)."
         )
@@ -202,6 +206,7 @@ class LiveReport:
             self.title,
             context=self.context,
             trajectories=trajectories,
+            case_section=self.case_section,
             running=running,
             cache=self.cache,
             footer=self.cost_line(),

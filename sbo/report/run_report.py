@@ -1,7 +1,7 @@
 """Run report: ``report.md`` and ``report.html`` (the same content, the page self-contained).
 
 Sections: the paper's Table I form (target / nominal / optimised), why the run stopped in words,
-for a landing run the nominal and optimised ALIP references and twin flights overlaid, the best
+the problem's own section about the nominal and optimised cases (:data:`CaseSection`), the best
 loss over the iterations, the inputs against their bounds (which are at a bound?), and the
 surrogate's held-out accuracy per output. Every plot is a PNG written next to a CSV with the
 same numbers (:mod:`sbo.report.figures`); the words are :mod:`sbo.report.text`, the page
@@ -14,11 +14,11 @@ from __future__ import annotations
 import csv
 import math
 import time
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
-from sbo.report.figures import new_figure, plot_accuracy, plot_inputs, plot_trajectories
+from sbo.report.figures import new_figure, plot_accuracy, plot_inputs
 from sbo.report.html import write_atomic, write_html
 from sbo.report.text import (
     ReportContext,
@@ -26,12 +26,19 @@ from sbo.report.text import (
     input_rows,
     inputs_lines,
     stop_sentence,
-    unit_of,
 )
 from sbo.report.text import fmt as _fmt
 from sbo.result import Result
 
-__all__ = ["plot_best_loss", "table_one", "write_history_csv", "write_report"]
+__all__ = ["CaseSection", "plot_best_loss", "table_one", "write_history_csv", "write_report"]
+
+#: A problem's own report section about the flown cases (e.g. the landing problem's trajectories,
+#: :func:`sbo.landing.report.trajectory_section`): ``section(cases, result, context, out_dir,
+#: cache) -> lines`` of Markdown, drawn after Table I; ``cases`` maps "nominal" / "optimised" to
+#: what the problem's ``trajectory(x)`` returned.
+CaseSection = Callable[
+    [Mapping[str, Any], Result, ReportContext, Path, dict[str, Any] | None], list[str]
+]
 
 
 def table_one(result: Result) -> str:
@@ -140,43 +147,6 @@ def plot_best_loss(result: Result, out_dir: Path, cache: dict | None = None) -> 
     return png_path, csv_path
 
 
-def _touchdown_lines(trajectories: Mapping[str, Any], targets: Mapping[str, float]) -> list[str]:
-    """Markdown table: each flown case's status and touchdown outputs against the targets."""
-    names = list(next(iter(trajectories.values())).outputs)
-    head = [f"{n} ({unit_of(n)})" if unit_of(n) else n for n in names]
-    lines = ["| flight | status | " + " | ".join(head) + " |", "|---|---|" + "---:|" * len(names)]
-    lines.append("| target | | " + " | ".join(_fmt(targets.get(n)) for n in names) + " |")
-    for case, t in trajectories.items():
-        cells = " | ".join(_fmt(t.outputs.get(n)) for n in names)
-        lines.append(f"| {case} | {t.status} | {cells} |")
-    return lines
-
-
-def _trajectory_section(
-    trajectories: Mapping[str, Any], result: Result, context: ReportContext, out: Path, cache
-) -> list[str]:
-    if not trajectories:
-        return []
-    targets = {**context.flight_targets, **result.targets}
-    png, _ = plot_trajectories(trajectories, out, cache, targets)
-    return [
-        "## Trajectories: nominal and optimised",
-        "",
-        "ALIP's reference (dashed) and the twin's flight of it (solid), for the nominal and the "
-        "optimised inputs: altitude, speed, sink rate below "
-        "150 ft and speedbrake against downrange (threshold at x = 0).",
-        "",
-        f"![trajectories]({png.name})",
-        "",
-        *_touchdown_lines(trajectories, targets),
-        "",
-        "Numbers: `trajectories.csv` (case, source alip/twin, x, t, h, KEAS, sink rate, "
-        "speedbrake).",
-        "",
-        *([context.note, ""] if context.note else []),
-    ]
-
-
 def _inputs_section(result: Result, context: ReportContext, out: Path, cache) -> list[str]:
     rows = input_rows(result, context)
     if not rows:
@@ -217,6 +187,7 @@ def write_report(
     *,
     context: ReportContext | None = None,
     trajectories: Mapping[str, Any] | None = None,
+    case_section: CaseSection | None = None,
     running: bool = False,
     cache: dict | None = None,
     footer: str = "",
@@ -234,9 +205,11 @@ def write_report(
     context : ReportContext, optional
         Bounds, goal tolerances and stopping settings (without: no normalised inputs and
         sentences without the settings' numbers).
-    trajectories : mapping of str to Trajectory, optional
-        ``{"nominal": ..., "optimised": ...}`` flights (:meth:`sbo.landing.LandingProblem.trajectory`);
-        none (non-landing problems): no trajectory section.
+    trajectories : mapping of str to object, optional
+        ``{"nominal": ..., "optimised": ...}``: what the problem's ``trajectory(x)`` gave for
+        each case, drawn by ``case_section``.
+    case_section : CaseSection, optional
+        The problem's section about ``trajectories`` (none: no such section).
     running : bool
         The run goes on: ``report.html`` reloads itself in a browser.
     cache : dict, optional
@@ -268,7 +241,7 @@ def write_report(
         f"- surrogate hyper-parameters: {result.hyper or 'defaults'}",
         f"- failed evaluations in training: {result.extra.get('failure_policy', 'exclude')}",
         "",
-        *_trajectory_section(trajectories or {}, result, context, out, cache),
+        *(case_section(trajectories or {}, result, context, out, cache) if case_section else []),
         "## Best loss over iterations",
         "",
         f"![best loss]({png.name})",

@@ -44,7 +44,7 @@ _UNITS = (
 
 
 def unit_of(name: str) -> str:
-    """Unit of a quantity from its name's suffix (``sink_rate_fps`` -> ``ft/s``; "" if none)."""
+    """Unit of a quantity from its name's suffix (``climb_rate_fps`` -> ``ft/s``; "" if none)."""
     for suffix, unit in _UNITS:
         if name.endswith(suffix):
             return unit

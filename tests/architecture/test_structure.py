@@ -1,13 +1,20 @@
-"""The package structure the project promises (README, "Architecture").
+"""The package structure the project promises (README, "Architecture"; docs/INTERFACES.md).
 
-* no import cycles between the modules of ``alip``, ``twin`` and ``sbo``, counting every import
-  statement wherever it stands (module level, inside functions, under ``TYPE_CHECKING``);
-* ``alip`` and ``twin`` never import ``sbo``; ``alip`` never imports ``twin``; the one exception
-  is the Monte Carlo application ``twin.montecarlo``, which sits above both (it drives twin
-  flights through the optimiser's store and evaluators) and which nothing else imports;
-* in ``sbo`` only the landing problem module knows ``alip`` and ``twin``;
-* no module over 400 lines and no function over 100 lines, unless a comment says why
-  (``size-exempt:`` anywhere in the module, ``long-function:`` in the function's first lines).
+Four layers, bottom to top, each importing only from the layers below it:
+
+1. ``alip``: i-loads -> reference trajectory;
+2. ``twin``: flies a reference (imports ``alip``, never ``sbo``);
+3. the ``sbo`` engine: every ``sbo`` module outside the application (problem protocol, store,
+   evaluators, models, search, methods, report core); it knows no landing word;
+4. the landing application: :data:`APPLICATION` (``sbo.landing`` and the commands
+   ``sbo.optimize`` and ``sbo.montecarlo``); nothing below it imports it.
+
+Inside the engine the stages are ordered too (:data:`ENGINE_STAGES`): a stage imports only its
+own or earlier ones. Also checked: no import cycles between modules, counting every import
+statement wherever it stands (module level, inside functions, under ``TYPE_CHECKING``); no
+landing word in the engine's source (:data:`LANDING_WORDS`); no module over 400 lines and no
+function over 100 lines, unless a comment says why (``size-exempt:`` anywhere in the module,
+``long-function:`` in the function's first lines).
 
 The graph is read from the source text with :mod:`ast`, so the test needs no imports of the
 packages themselves.
@@ -22,8 +29,42 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 PACKAGES = ("alip", "twin", "sbo")
-LANDING_MODULES = {"sbo.landing", "sbo.landing.problem", "sbo.landing.robust"}
-APPLICATIONS = ("twin.montecarlo",)
+#: The landing application (layer 4): module-name prefixes and the two command modules.
+APPLICATION = ("sbo.landing", "sbo.optimize", "sbo.montecarlo")
+#: The engine's stages in import order: a module of one stage imports only from its own stage
+#: or an earlier one. ``sbo`` itself (lazy public names) stands above them all.
+ENGINE_STAGES: tuple[tuple[str, ...], ...] = (
+    ("sbo.config", "sbo.objective"),
+    ("sbo.problems",),
+    ("sbo.store",),
+    ("sbo.result",),
+    ("sbo.evaluators", "sbo.models"),
+    ("sbo.search",),
+    ("sbo.methods",),
+    ("sbo.report", "sbo.testing", "sbo.cli"),
+)
+#: Words the engine's source never uses: the 13 i-load names, the turbulence levels, the
+#: touchdown outputs and the Monte Carlo key prefix (the landing application owns them).
+LANDING_WORDS: tuple[str, ...] = (
+    "qbar_ref_psf",
+    "v_land_keas",
+    "gamma_steep_deg",
+    "x_zero_ft",
+    "h_flare_ft",
+    "h_cloop_ft",
+    "r_flare_ft",
+    "sigma_ft",
+    "gamma_shallow_deg",
+    "x_aim_ft",
+    "h_final_flare_ft",
+    "hdot_final_fps",
+    "h_gear_ft",
+    "turbulence",
+    "sink_rate_fps",
+    "horizontal_velocity_kt",
+    "downrange_ft",
+    '"mc/',
+)
 MAX_MODULE_LINES = 400
 MAX_FUNCTION_LINES = 100
 
@@ -127,6 +168,7 @@ def test_the_graph_is_read() -> None:
     graph = _graph()
     assert "alip.solve" in graph["alip"]
     assert any(m.startswith("alip") for m in graph["sbo.landing.problem"])
+    assert "sbo.store.store" in graph["sbo.methods.loop"]
 
 
 def test_no_import_cycles() -> None:
@@ -138,31 +180,78 @@ def test_cycle_finder_finds_a_cycle() -> None:
     assert _cycles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]
 
 
+def layer_of(name: str) -> int:
+    """1 alip, 2 twin, 3 the sbo engine, 4 the landing application (module docstring)."""
+    if name.startswith(APPLICATION):
+        return 4
+    return {"alip": 1, "twin": 2, "sbo": 3}[name.split(".")[0]]
+
+
+def stage_of(name: str) -> int | None:
+    """Index of the engine stage of ``name`` in :data:`ENGINE_STAGES` (None: not staged)."""
+    for i, stage in enumerate(ENGINE_STAGES):
+        if any(name == p or name.startswith(p + ".") for p in stage):
+            return i
+    return None
+
+
+def upward_imports(graph: dict[str, set[str]]) -> list[str]:
+    """Imports from a lower layer (or engine stage) to a higher one."""
+    out = []
+    for m, targets in sorted(graph.items()):
+        for t in sorted(targets):
+            if layer_of(t) > layer_of(m):
+                out.append(f"{m} -> {t}")
+            elif layer_of(m) == layer_of(t) == 3 and m != "sbo":
+                sm, st = stage_of(m), stage_of(t)
+                if st is None or sm is None or st > sm:
+                    out.append(f"{m} -> {t} (engine stage)")
+    return out
+
+
 def test_layers() -> None:
-    graph = _graph()
-    upward = [
-        f"{m} -> {t}"
-        for m, targets in graph.items()
-        for t in targets
-        if (
-            m.startswith(("alip", "twin"))
-            and not m.startswith(APPLICATIONS)
-            and t.startswith("sbo")
-        )
-        or (m.startswith("alip") and t.startswith("twin"))
-        or (not m.startswith(APPLICATIONS) and t.startswith(APPLICATIONS))
+    assert upward_imports(_graph()) == []
+
+
+def test_layer_check_finds_an_upward_import() -> None:
+    assert upward_imports({"twin.flight": {"sbo.store.store"}}) == [
+        "twin.flight -> sbo.store.store"
     ]
-    assert upward == []
-
-
-def test_only_the_landing_module_knows_alip_and_twin() -> None:
-    graph = _graph()
-    knowing = sorted(
-        m
-        for m, targets in graph.items()
-        if m.startswith("sbo") and any(t.startswith(("alip", "twin")) for t in targets)
+    assert upward_imports({"sbo.store.keys": {"sbo.landing.spec"}}) == [
+        "sbo.store.keys -> sbo.landing.spec"
+    ]
+    assert upward_imports({"sbo.store.store": {"sbo.methods.loop"}}) == [
+        "sbo.store.store -> sbo.methods.loop (engine stage)"
+    ]
+    assert (
+        upward_imports({"sbo.methods.loop": {"sbo.store.store"}, "sbo.landing.cli": {"twin"}}) == []
     )
-    assert set(knowing) <= LANDING_MODULES, knowing
+
+
+def test_every_engine_module_has_a_stage() -> None:
+    unstaged = [m for m in MODULES if layer_of(m) == 3 and m != "sbo" and stage_of(m) is None]
+    assert unstaged == []
+
+
+def landing_words_in(text: str) -> list[str]:
+    """The :data:`LANDING_WORDS` that ``text`` contains."""
+    return [w for w in LANDING_WORDS if w in text]
+
+
+def test_the_engine_knows_no_landing_word() -> None:
+    found = {
+        m: words
+        for m, path in sorted(MODULES.items())
+        if layer_of(m) == 3 and (words := landing_words_in(path.read_text()))
+    }
+    assert found == {}
+
+
+def test_landing_word_check_finds_a_word() -> None:
+    assert landing_words_in('KEY = "mc/%06d"  # per flight: sink_rate_fps') == [
+        "sink_rate_fps",
+        '"mc/',
+    ]
 
 
 def _long_functions(path: Path) -> list[str]:

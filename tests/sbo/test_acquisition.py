@@ -7,8 +7,8 @@ import torch
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from sbo.landing.standin import LandingLike
 from sbo.models.ensemble import Ensemble, EnsembleConfig
-from sbo.problems.analytic import LandingLike
 from sbo.search.acquisition import (
     Acquisition,
     expected_improvement,

@@ -6,6 +6,7 @@ import math
 import numpy as np
 import pytest
 
+from sbo.landing.standin import FailingRegion
 from sbo.methods.baselines import (
     BASELINES,
     SobolSearch,
@@ -24,7 +25,7 @@ from sbo.methods.baselines.curves import (
     speedup,
     summarize,
 )
-from sbo.problems.analytic import FailingRegion, Quadratic
+from sbo.problems.analytic import Quadratic
 from sbo.problems.protocol import Outcome
 from sbo.search.input_search import sobol
 from sbo.store.keys import NOMINAL, baseline_key, initial_key, iteration_key, source_of

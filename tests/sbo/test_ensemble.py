@@ -8,8 +8,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from sbo.config import ConfigError
+from sbo.landing.standin import LandingLike
 from sbo.models.ensemble import Ensemble, EnsembleConfig
-from sbo.problems.analytic import Branin, LandingLike
+from sbo.problems.analytic import Branin
 from sbo.search.input_search import sobol
 
 SMALL = EnsembleConfig(members=6, width=32, epochs=300)

@@ -7,10 +7,11 @@ import pytest
 
 from sbo.config import LoopConfig, SearchConfig, StopConfig, TrainConfig, TuningConfig
 from sbo.evaluators import SerialEvaluator, Task
+from sbo.landing.standin import FailingRegion, LandingLike, NaNRegion
 from sbo.methods.loop import Loop
 from sbo.methods.proposal import derive_seed
 from sbo.models.surrogate import HyperParams
-from sbo.problems.analytic import FailingRegion, LandingLike, NaNRegion, Quadratic
+from sbo.problems.analytic import Quadratic
 from sbo.problems.protocol import Outcome
 from sbo.result import Result
 from sbo.store.keys import ITERATION_PREFIX, NOMINAL, baseline_key, initial_key, iteration_key
@@ -291,8 +292,8 @@ def test_resume_with_failures_and_classifier_equals_uninterrupted(tmp_path):
 
 
 def test_loop_ignores_baseline_records_in_a_shared_store(tmp_path):
+    from sbo.landing.standin import get_problem
     from sbo.methods.loop import Loop
-    from sbo.problems.analytic import get_problem
     from sbo.store.store import EvaluationRecord, Store
 
     problem = get_problem("quadratic")

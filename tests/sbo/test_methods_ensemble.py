@@ -9,10 +9,11 @@ import numpy as np
 import pytest
 
 from sbo.config import LoopConfig, StopConfig, TuningConfig
+from sbo.landing.standin import LandingLike
 from sbo.methods import make_method
 from sbo.methods.ensemble import EnsembleMethod, EnsembleOptions
 from sbo.optimize import main
-from sbo.problems.analytic import LandingLike, Quadratic
+from sbo.problems.analytic import Quadratic
 from sbo.problems.protocol import Outcome
 from sbo.store.keys import (
     ensemble_key,

@@ -3,11 +3,12 @@
 import numpy as np
 import pytest
 
-from sbo.problems.analytic import PROBLEMS, LandingLike, get_problem
+from sbo.landing.standin import STANDINS, LandingLike, get_problem
+from sbo.problems.analytic import PROBLEMS
 from sbo.testing import ProblemContract
 
 
-@pytest.mark.parametrize("name", sorted(PROBLEMS))
+@pytest.mark.parametrize("name", sorted({**STANDINS, **PROBLEMS}))
 class TestAnalyticContract(ProblemContract):
     @pytest.fixture
     def problem(self, name):

@@ -316,7 +316,15 @@ def test_landing_trajectory_and_its_figure(tmp_path):
     p = Point(dict(zip(names, problem.nominal, strict=True)),
               dict(zip(NAMES, out.y, strict=True)), 2.0, key="nominal")  # fmt: skip
     res = Result(p, p, 1, 0, 0, "goal", targets=dict(TARGETS))
-    live = LiveReport(tmp_path, "landing", ReportContext.of(problem), fly=problem.trajectory)
+    from sbo.landing.report import trajectory_section
+
+    live = LiveReport(
+        tmp_path,
+        "landing",
+        ReportContext.of(problem),
+        fly=problem.trajectory,
+        case_section=trajectory_section,
+    )
     live.refresh(res, running=False)
     assert live.n_flown == 1  # nominal and optimised are the same vector: flown once
     text = (tmp_path / "report.md").read_text()
@@ -371,11 +379,15 @@ def fake_trajectory(sink: float, shift: float = 0.0):
 def test_trajectory_section_of_a_robust_run_uses_the_flight_targets(tmp_path):
     """A robust run's objective has other outputs than a flight: the touchdown table takes the
     flights' own outputs and their targets (ReportContext.flight_targets)."""
+    from sbo.landing.report import trajectory_section
+
     best = point({"a": 1.0}, {"robust_loss": 0.7}, 0.7)
     res = dataclasses.replace(result(best=best), targets={"robust_loss": 0.0})
     ctx = ReportContext(flight_targets=TARGETS, note="Still-air flights.")
     trajs = {"nominal": fake_trajectory(3.5), "optimised": fake_trajectory(2.1, 200.0)}
-    text = write_report(res, tmp_path, context=ctx, trajectories=trajs).read_text()
+    text = write_report(
+        res, tmp_path, context=ctx, trajectories=trajs, case_section=trajectory_section
+    ).read_text()
     rows = {r[0]: r[2:] for r in md_table(text, "flight | status")}
     assert rows["target"] == ["2", "195", "2500"]
     assert rows["optimised"] == ["2.1", "195.5", "2700"]
@@ -388,7 +400,11 @@ def test_trajectory_section_of_a_robust_run_uses_the_flight_targets(tmp_path):
     }
     assert (tmp_path / "trajectories.png").read_bytes().startswith(PNG_MAGIC)
     cache: dict = {}
-    write_report(res, tmp_path, context=ctx, trajectories=trajs, cache=cache)
+    write_report(
+        res, tmp_path, context=ctx, trajectories=trajs, case_section=trajectory_section, cache=cache
+    )
     stamp = (tmp_path / "trajectories.png").stat().st_mtime_ns
-    write_report(res, tmp_path, context=ctx, trajectories=trajs, cache=cache)
+    write_report(
+        res, tmp_path, context=ctx, trajectories=trajs, case_section=trajectory_section, cache=cache
+    )
     assert (tmp_path / "trajectories.png").stat().st_mtime_ns == stamp  # unchanged: not redrawn

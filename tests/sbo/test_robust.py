@@ -280,7 +280,7 @@ def test_expansion_resume_repeats_none_and_loses_none(tmp_path):
 
 
 def test_plain_problems_pass_through():
-    from sbo.problems.analytic import get_problem
+    from sbo.landing.standin import get_problem
 
     p = get_problem("quadratic")
     ev = ExpandingEvaluator(SerialEvaluator(), Store(MEMORY))

@@ -5,8 +5,8 @@ import pytest
 
 from sbo.config import LoopConfig, SearchConfig, StopConfig, TuningConfig
 from sbo.evaluators import SerialEvaluator
+from sbo.landing.standin import LandingLike
 from sbo.methods.loop import Loop
-from sbo.problems.analytic import LandingLike
 from sbo.search.input_search import sobol
 
 pytestmark = pytest.mark.slow

@@ -23,10 +23,10 @@ from typing import Any
 import numpy as np
 
 from sbo.config import LoopConfig
+from sbo.landing.standin import FailingRegion
 from sbo.landing.studies.config import StudyConfig
 from sbo.landing.studies.provenance import provenance
 from sbo.objective import Objective
-from sbo.problems.analytic import FailingRegion
 
 __all__ = [
     "PAPER_AERO",
@@ -69,10 +69,11 @@ def landing_problems(aero: str = PAPER_AERO) -> StudyProblems:
 
 
 class PerturbedLandingLike(FailingRegion):
-    """Analytic stand-in for an aero change: :class:`~sbo.problems.analytic.FailingRegion` with
+    """Analytic stand-in for an aero change: :class:`~sbo.landing.standin.FailingRegion` with
     every output shifted (sink rate +0.6 ft/s, horizontal velocity -4 kt, downrange -300 ft)."""
 
     name = "landing-like-perturbed"
+    identity_module = "sbo.studies.context"  # defined there when the existing stores were written
     shift = np.array([0.6, -4.0, -300.0])
 
     def f(self, x: np.ndarray) -> np.ndarray:

@@ -21,6 +21,7 @@ _D = 10
 
 
 class _Literature(AnalyticProblem):
+    identity_module = "sbo.baselines.testfunctions"  # where the published stores were written
     input_names = tuple(f"x{i}" for i in range(_D))
     output_names = ("y",)
     #: loss levels (gaps to f*) of the study

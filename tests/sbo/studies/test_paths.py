@@ -3,10 +3,10 @@
 import numpy as np
 
 from sbo.config import SearchConfig
+from sbo.landing.standin import LandingLike
 from sbo.landing.studies.paths import recorded_search
 from sbo.models.feasibility import FeasibilityModel
 from sbo.models.surrogate import Surrogate
-from sbo.problems.analytic import LandingLike
 from sbo.search.input_search import InputSearch, sobol
 
 
