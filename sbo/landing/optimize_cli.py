@@ -44,6 +44,7 @@ from sbo.config import (
     TuningConfig,
     from_dict,
 )
+from sbo.methods import method_help
 from sbo.problems.robust import ROBUST_N_INITIAL, RobustConfig
 
 __all__ = ["RunPlan", "build_parser", "parse"]
@@ -151,9 +152,7 @@ def build_parser() -> argparse.ArgumentParser:
     a(
         "--method",
         metavar="NAME",
-        help="optimiser: surrogate (default) | ensemble | sobol | botorch | botorch-exclude | "
-        "botorch-constrained | botorch-composite | cmaes | cmaes-resample | hebo "
-        "(options in [method]; docs/benchmarks.md, docs/ensemble.md)",
+        help=method_help() + "; docs/benchmarks.md, docs/ensemble.md",
     )
     a(
         "--batch",

@@ -9,24 +9,11 @@ The interface (:class:`Method`) is the loop's: ``ask()`` returns the evaluations
 unit-cube ask/tell :class:`~sbo.methods.baselines.Baseline` through the same loop machinery (initial
 design, store, evaluator, stopping, history, resume).
 
-=======================  =====================================================================
-method                   what
-=======================  =====================================================================
-``surrogate``            the product's loop: MLP surrogate + gradient search, failure policy
-                         ``[loop] failure_policy`` (default: feasibility classifier)
-``ensemble``             K-member MLP ensemble, Thompson sampling (or LCB) on the objective,
-                         TuRBO trust region, ``--batch q`` queries per iteration
-                         (:mod:`sbo.methods.ensemble`, docs/ensemble.md)
-``sobol``                quasi-random search continuing the initial design's Sobol sequence
-``botorch``              GP on log loss + LogEI, failures get the worst loss (the old baseline)
-``botorch-exclude``      the same GP with failures left out (the old ``--gp-failure-policy``)
-``botorch-constrained``  GP on log loss of successful points, LogEI x p(ok | x) (classifier)
-``botorch-composite``    multi-output GP on the outputs, known objective by MC, x p(ok | x)
-``cmaes``                CMA-ES, sigma0 0.05, failures ranked last (the old baseline)
-``cmaes-resample``       CMA-ES, failed candidates resampled, sigma0 from a measured sweep
-``hebo``                 HEBO (optional extra ``hebo``), failures get the worst loss
-``hebo-constrained``     HEBO on the successful points, its candidates screened by p(ok | x)
-=======================  =====================================================================
+:data:`REGISTRY` is the one list of methods: the paper's ``surrogate`` loop (MLP surrogate +
+gradient search, failure policy ``[loop] failure_policy``), the ``ensemble`` (K-member MLP
+ensemble, Thompson sampling or LCB on the objective, TuRBO trust region, ``--batch q``;
+:mod:`sbo.methods.ensemble`, docs/ensemble.md) and every baseline (Sobol search, the BoTorch
+GPs, CMA-ES, HEBO), each with one line on what it is (``python -m sbo.optimize --help``).
 
 A baseline's options come from the ``[method]`` table of the config (e.g. ``sigma0 = 0.1``);
 its seed is derived from the run's seed (:func:`baseline_seed`). The ensemble's options come from
@@ -36,14 +23,24 @@ the same table (``batch = 4``, ``kappa = 1.0``, ...; :class:`~sbo.methods.ensemb
 
 from __future__ import annotations
 
+import importlib
 from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
 from typing import Any, Protocol
 
-from sbo.config import LoopConfig
-from sbo.methods.proposal import derive_seed
+from sbo.config import LoopConfig, derive_seed
 from sbo.objective import Objective
 
-__all__ = ["METHODS", "Method", "baseline_seed", "make_baseline_for", "make_method"]
+__all__ = [
+    "METHODS",
+    "REGISTRY",
+    "Method",
+    "MethodSpec",
+    "baseline_seed",
+    "make_baseline_for",
+    "make_method",
+    "method_help",
+]
 
 
 class Method(Protocol):
@@ -62,47 +59,123 @@ class Method(Protocol):
     def method_info(self) -> dict[str, Any]: ...
 
 
-def _cls(name: str) -> Callable[..., Any]:
-    import sbo.methods.baselines as b
+@dataclass(frozen=True)
+class MethodSpec:
+    """One entry of the method registry (:data:`REGISTRY`).
 
-    return {
-        "sobol": b.SobolSearch,
-        "botorch": b.BoTorchGP,
-        "botorch-exclude": b.BoTorchGP,
-        "botorch-constrained": b.BoTorchConstrained,
-        "botorch-composite": b.BoTorchComposite,
-        "cmaes": b.CMAESSearch,
-        "cmaes-resample": b.CMAESResample,
-        "hebo": b.HEBOSearch,
-        "hebo-constrained": b.HEBOConstrained,
-    }[name]
+    Attributes
+    ----------
+    name : str
+        ``--method`` name; for a baseline also its store key prefix ``baseline/<name>/``.
+    summary : str
+        One line on the method (``--method`` help, docs).
+    baseline : str
+        ``"module:Class"`` of the unit-cube ask/tell :class:`~sbo.methods.baselines.Baseline`
+        (imported on first use); ``""`` for the loop's own methods (surrogate, ensemble).
+    options : dict
+        Options the variant fixes (e.g. ``failure_policy = "exclude"``); ``[method]`` adds to them.
+    needs_objective : bool
+        The baseline takes the run's :class:`~sbo.objective.Objective` (a known composite).
+    seed_purpose : str
+        Purpose string of its seed (:func:`baseline_seed`; default ``"baseline/<name>"``).
+    package : str
+        An optional package it needs (``""``: none), checked before a run.
+    """
+
+    name: str
+    summary: str
+    baseline: str = ""
+    options: Mapping[str, Any] = field(default_factory=dict)
+    needs_objective: bool = False
+    seed_purpose: str = ""
+    package: str = ""
+
+    def baseline_class(self) -> Callable[..., Any]:
+        """The baseline's class (imports its module)."""
+        module, _, qualname = self.baseline.partition(":")
+        return getattr(importlib.import_module(module), qualname)
 
 
-#: Method names and one line on each (``--method``).
-METHODS: dict[str, str] = {
-    "surrogate": "MLP surrogate + gradient search (the product's loop)",
-    "ensemble": "MLP ensemble + Thompson/LCB + trust region, --batch q queries per iteration",
-    "sobol": "quasi-random search (continues the initial Sobol sequence)",
-    "botorch": "BoTorch GP + LogEI, failures get the worst loss",
-    "botorch-exclude": "BoTorch GP + LogEI, failures left out",
-    "botorch-constrained": "BoTorch GP + LogEI x p(ok|x), failures out of the GP",
-    "botorch-composite": "BoTorch multi-output GP on the outputs, MC objective, x p(ok|x)",
-    "cmaes": "CMA-ES, sigma0 0.05, failures ranked last",
-    "cmaes-resample": "CMA-ES, failed candidates resampled",
-    "hebo": "HEBO (optional extra), failures get the worst loss",
-    "hebo-constrained": "HEBO on the successful points, candidates screened by p(ok|x)",
+_B = "sbo.methods.baselines."
+#: Every method of the product, in ``--method`` order: the paper's surrogate loop, the ensemble
+#: and the baselines (their seed purposes keep the benchmark's, so their numbers reproduce).
+REGISTRY: dict[str, MethodSpec] = {
+    m.name: m
+    for m in (
+        MethodSpec("surrogate", "MLP surrogate + gradient search (the product's loop)"),
+        MethodSpec(
+            "ensemble",
+            "MLP ensemble + Thompson/LCB + trust region, --batch q queries per iteration",
+        ),
+        MethodSpec(
+            "sobol",
+            "quasi-random search (continues the initial Sobol sequence)",
+            _B + "sobol_search:SobolSearch",
+        ),
+        MethodSpec(
+            "botorch",
+            "BoTorch GP + LogEI, failures get the worst loss",
+            _B + "botorch_gp:BoTorchGP",
+        ),
+        MethodSpec(
+            "botorch-exclude",
+            "BoTorch GP + LogEI, failures left out",
+            _B + "botorch_gp:BoTorchGP",
+            options={"failure_policy": "exclude"},
+            seed_purpose="baseline/botorch",
+        ),
+        MethodSpec(
+            "botorch-constrained",
+            "BoTorch GP + LogEI x p(ok|x), failures out of the GP",
+            _B + "botorch_feasible:BoTorchConstrained",
+        ),
+        MethodSpec(
+            "botorch-composite",
+            "BoTorch multi-output GP on the outputs, MC objective, x p(ok|x)",
+            _B + "botorch_feasible:BoTorchComposite",
+            needs_objective=True,
+        ),
+        MethodSpec(
+            "cmaes",
+            "CMA-ES, sigma0 0.05, failures ranked last",
+            _B + "cmaes_search:CMAESSearch",
+        ),
+        MethodSpec(
+            "cmaes-resample",
+            "CMA-ES, failed candidates resampled",
+            _B + "cmaes_search:CMAESResample",
+        ),
+        MethodSpec(
+            "hebo",
+            "HEBO (optional extra), failures get the worst loss",
+            _B + "hebo_search:HEBOSearch",
+            package="hebo",
+        ),
+        MethodSpec(
+            "hebo-constrained",
+            "HEBO on the successful points, candidates screened by p(ok|x)",
+            _B + "hebo_search:HEBOConstrained",
+            seed_purpose="baseline/hebo",
+            package="hebo",
+        ),
+    )
 }
 
-#: The seed purpose of each baseline (the old baselines keep the benchmark's, so that their
-#: numbers reproduce).
-_SEED_PURPOSE = {"botorch-exclude": "baseline/botorch", "hebo-constrained": "baseline/hebo"}
+#: Method names and one line on each (``--method``), from :data:`REGISTRY`.
+METHODS: dict[str, str] = {name: spec.summary for name, spec in REGISTRY.items()}
+
+
+def method_help() -> str:
+    """The ``--method`` help text: every registered name."""
+    return "optimiser: " + " | ".join(REGISTRY) + " (default surrogate; options in [method])"
 
 
 def baseline_seed(name: str, config: LoopConfig) -> dict[str, Any]:
     """Seed options of baseline ``name`` for a run with ``config`` (seed, initial design)."""
     if name == "sobol":  # continue the loop's own initial-design sequence
         return {"seed": derive_seed(config.seed, -1, "initial"), "skip": config.n_initial}
-    return {"seed": derive_seed(config.seed, -1, _SEED_PURPOSE.get(name, f"baseline/{name}"))}
+    purpose = REGISTRY[name].seed_purpose or f"baseline/{name}"
+    return {"seed": derive_seed(config.seed, -1, purpose)}
 
 
 def make_baseline_for(
@@ -120,15 +193,15 @@ def make_baseline_for(
     """
     if name == "ensemble":
         return _ensemble_options(options, config)
-    if name not in METHODS or name == "surrogate":
+    spec = REGISTRY.get(name)
+    if spec is None or not spec.baseline:
         raise ValueError(f"unknown baseline method {name!r}; known: {sorted(METHODS)}")
     kw: dict[str, Any] = dict(baseline_seed(name, config))
-    if name == "botorch-exclude":
-        kw["failure_policy"] = "exclude"
-    if name == "botorch-composite":
+    kw.update(spec.options)
+    if spec.needs_objective:
         kw["objective"] = objective
     kw.update(options or {})
-    if name.startswith("hebo"):
+    if spec.package == "hebo":
         from sbo.methods.baselines.hebo_search import hebo_available
 
         if not hebo_available():
@@ -137,7 +210,7 @@ def make_baseline_for(
             )
     seed = kw.pop("seed")
     try:
-        base = _cls(name)(d, seed, **kw)
+        base = spec.baseline_class()(d, seed, **kw)
     except TypeError as exc:
         raise ValueError(f"method {name!r}: {exc}") from None
     base.name = name  # the store key prefix: baseline/<method>/

@@ -16,13 +16,12 @@ resumed run re-derives the same proposals.
 from __future__ import annotations
 
 import math
-import zlib
 from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
 
-from sbo.config import LoopConfig
+from sbo.config import LoopConfig, derive_seed
 from sbo.models.surrogate import HyperParams, Surrogate
 from sbo.models.tuning import tune
 from sbo.objective import Objective
@@ -34,12 +33,6 @@ __all__ = ["derive_seed", "feasibility_model", "search_proposal", "training_data
 
 #: sources of the records the surrogate trains on
 TRAINING_SOURCES = ("initial", "surrogate")
-
-
-def derive_seed(seed: int, iteration: int, purpose: str) -> int:
-    """A 32-bit seed for one random choice, from (root seed, iteration, purpose)."""
-    ss = np.random.SeedSequence([int(seed), int(iteration) + 1, zlib.crc32(purpose.encode())])
-    return int(ss.generate_state(1, dtype=np.uint32)[0])
 
 
 def training_data(
