@@ -46,8 +46,8 @@ import numpy as np
 from sbo.config import FAILURE_POLICIES, LoopConfig, SearchConfig, StopConfig, TuningConfig, to_dict
 from sbo.methods.baselines import make_baseline, run_baseline
 from sbo.methods.baselines.curves import curves_from_records, summarize
-from sbo.methods.loop import Loop
 from sbo.methods.proposal import derive_seed
+from sbo.methods.surrogate import Loop
 from sbo.store.keys import ITERATION_PREFIX, NOMINAL, baseline_prefix, initial_key
 from sbo.store.store import Store, fingerprint_of
 

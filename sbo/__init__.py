@@ -25,7 +25,7 @@ _EXPORTS: dict[str, str] = {
     "EvaluationRecord": "sbo.store.records",
     "Evaluator": "sbo.evaluators",
     "make_evaluator": "sbo.evaluators",
-    "Loop": "sbo.methods.loop",
+    "Loop": "sbo.methods.surrogate",
     "LoopConfig": "sbo.config",
     "Result": "sbo.result",
     "CallableProblem": "sbo.problems.callable",

@@ -242,7 +242,7 @@ def make_method(
         Unknown method, an option the method does not take, or options for ``surrogate``
         (configured by the ``[loop]``/``[search]``/... sections instead).
     """
-    from sbo.methods.loop import Loop
+    from sbo.methods.surrogate import Loop
 
     config = config or LoopConfig()
     if name == "surrogate":

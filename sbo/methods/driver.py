@@ -33,14 +33,14 @@ from sbo.methods.baselines.common import (
     to_physical,
     to_unit,
 )
-from sbo.methods.loop import Loop
+from sbo.methods.loop import MethodLoop
 from sbo.result import Result
 from sbo.store.keys import baseline_prefix
 
 __all__ = ["BaselineMethod"]
 
 
-class BaselineMethod(Loop):
+class BaselineMethod(MethodLoop):
     """The loop with a baseline's proposals (see module docstring).
 
     Parameters

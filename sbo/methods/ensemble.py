@@ -37,7 +37,7 @@ import torch
 
 from sbo.evaluators import Task
 from sbo.methods.ensemble_options import INITIAL_RULES, EnsembleOptions
-from sbo.methods.loop import Loop
+from sbo.methods.loop import MethodLoop
 from sbo.methods.proposal import derive_seed, feasibility_model
 from sbo.methods.stopping import no_proposal_reason, stop_before
 from sbo.models.ensemble import Ensemble
@@ -51,7 +51,7 @@ from sbo.store.keys import NOMINAL, ensemble_prefix, initial_index, initial_key,
 __all__ = ["INITIAL_RULES", "EnsembleMethod", "EnsembleOptions"]
 
 
-class EnsembleMethod(Loop):
+class EnsembleMethod(MethodLoop):
     """The loop with the ensemble's batch proposals (see module docstring).
 
     Parameters

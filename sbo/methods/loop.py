@@ -1,25 +1,26 @@
-"""The surrogate-based optimisation loop (Ruff et al., Algorithm 1) with ``ask()``/``tell()``.
+"""The ask/tell framework every method of the product runs on: :class:`MethodLoop`.
 
-1. Evaluate the nominal input (key ``"nominal"``, source ``baseline``) and a scrambled-Sobol
+A method is a subclass that proposes the next input (:meth:`MethodLoop.propose`, or a whole
+batch by overriding :meth:`MethodLoop.next_tasks`); the framework does the rest:
+
+1. evaluate the nominal input (key ``"nominal"``, source ``baseline``) and a scrambled-Sobol
    initial design of ``n_initial`` points (keys ``"initial/000000"``...; the scheme is
-   :mod:`sbo.store.keys`).
-2. Every iteration ``i``: train a fresh MLP surrogate on the dataset (initial + surrogate points,
-   ordered by key), tuned by Optuna on iteration 0 and every ``retune_every`` iterations;
-3. search the surrogate from ``starts`` Sobol start vectors by SGD with momentum;
-4. query the simulation at the best new candidate (key ``"iter/<i>"``) and repeat until the goal is
-   reached, the loop converges (no improvement over ``patience`` iterations, or the proposal
-   repeats) or ``max_iterations`` is reached.
+   :mod:`sbo.store.keys`);
+2. before every query, check the stopping criteria (:mod:`sbo.methods.stopping`: goal reached,
+   no improvement over ``patience`` iterations, the proposal repeats, ``max_iterations``);
+3. store every told outcome at once; the run's :class:`~sbo.result.Result` and per-iteration
+   history.
 
-Determinism and resume: every random choice takes a seed derived from (seed, iteration, purpose);
-the dataset is ordered by key, not completion order; tuned hyper-parameters and per-iteration
+Determinism and resume: every random choice takes a seed derived from (seed, iteration, purpose)
+(:func:`sbo.config.derive_seed`); the data are ordered by key, not completion order; per-iteration
 statistics are kept in the store's metadata. A loop built on a store that already holds records
 skips every key present and re-derives the same decisions, so an interrupted and resumed run
 equals an uninterrupted one. Without a store the loop keeps the same records and metadata in an
 in-memory :class:`~sbo.store.store.Store` (``Store(MEMORY)``), so both runs give the same result.
 
-The steps of one proposal (training data, tuning, surrogate, search) are in :mod:`sbo.methods.proposal`,
-the stopping criteria in :mod:`sbo.methods.stopping`; this module drives them: ask/tell, the run and its
-result.
+The methods: the paper's surrogate loop (:class:`sbo.methods.surrogate.Loop`), the ensemble
+(:mod:`sbo.methods.ensemble`) and the baselines (:mod:`sbo.methods.driver`); the registry is
+:mod:`sbo.methods`.
 """
 
 from __future__ import annotations
@@ -30,8 +31,7 @@ from typing import Any
 
 import numpy as np
 
-from sbo.config import LoopConfig, to_dict
-from sbo.methods.proposal import derive_seed, search_proposal, training_data, tuned_hyper
+from sbo.config import LoopConfig, derive_seed, to_dict
 from sbo.methods.stopping import (
     REPEATS,
     goal_tolerances,
@@ -55,7 +55,7 @@ from sbo.store.keys import (
 from sbo.store.records import EvaluationRecord
 from sbo.store.store import MEMORY, Store
 
-__all__ = ["Loop", "derive_seed"]
+__all__ = ["MethodLoop"]
 
 
 def _task(key: str, x: Iterable[float]):
@@ -64,8 +64,8 @@ def _task(key: str, x: Iterable[float]):
     return Task(key=key, x=tuple(float(v) for v in x))
 
 
-class Loop:
-    """Ask/tell optimisation loop over a :class:`sbo.Problem`.
+class MethodLoop:
+    """Ask/tell optimisation loop over a :class:`sbo.Problem`, the base of every method.
 
     Parameters
     ----------
@@ -129,7 +129,7 @@ class Loop:
         self._put_meta("objective", objective.to_dict())
 
     #: the method this driver runs (``results.json`` "method"; :mod:`sbo.methods` has the others)
-    method: str = "surrogate"
+    method: str = ""
     #: key prefix of the method's queries (:mod:`sbo.store.keys`; baselines: ``baseline/<method>/``)
     query_prefix: str = ITERATION_PREFIX
 
@@ -211,33 +211,12 @@ class Loop:
         rec = self.best_record(before_iteration)
         return math.inf if rec is None else self.loss(rec)
 
-    def dataset(self) -> tuple[np.ndarray, np.ndarray]:
-        """Training data (X (N, d), Y (N, n)): initial and surrogate points ordered by key.
-
-        Failed evaluations are excluded or given penalty outputs (``config.failure_policy``).
-        """
-        d, n = len(self.bounds), len(self.problem.output_names)
-        return training_data(self.records, self.objective, self.config.failure_policy, d, n)
-
     # ------------------------------------------------------------------ decisions
     def propose(self, i: int) -> tuple[np.ndarray | None, dict[str, Any]]:
-        """Train a fresh surrogate and search it; the proposal for iteration ``i`` and its stats."""
-        cfg = self.config
-        X, Y = self.dataset()
-        if len(X) < 2:
-            return None, {"error": "fewer than 2 successful evaluations to train on"}
-        hyper, tune_s = tuned_hyper(i, X, Y, cfg, self._get_meta, self._put_meta)
-        return search_proposal(
-            i,
-            X,
-            Y,
-            hyper,
-            records=self.records,
-            config=cfg,
-            objective=self.objective,
-            bounds=self.bounds,
-            tune_s=tune_s,
-        )
+        """The method's proposal for iteration ``i`` (physical units) and its statistics
+        (``None`` and ``{"error": ...}`` when it has none); every method implements it or
+        overrides :meth:`next_tasks`."""
+        raise NotImplementedError(f"{type(self).__name__} proposes no input")
 
     # ------------------------------------------------------------------ ask / tell
     @property

@@ -75,7 +75,7 @@ def test_surrogate_never_trains_on_nan(tmp_path, monkeypatch, policy):
 
     from sbo.evaluators import make_evaluator
     from sbo.landing.optimize_cli import parse
-    from sbo.methods.loop import Loop
+    from sbo.methods.surrogate import Loop
     from sbo.store.store import Store
 
     seen = []

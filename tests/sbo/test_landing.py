@@ -10,7 +10,7 @@ from sbo.problems import CORE_STATUSES
 def test_small_budget_beats_nominal():
     from sbo.evaluators import SerialEvaluator
     from sbo.landing import LandingProblem
-    from sbo.methods.loop import Loop
+    from sbo.methods.surrogate import Loop
 
     p = LandingProblem()
     cfg = LoopConfig(

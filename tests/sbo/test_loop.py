@@ -8,8 +8,8 @@ import pytest
 from sbo.config import LoopConfig, SearchConfig, StopConfig, TrainConfig, TuningConfig
 from sbo.evaluators import SerialEvaluator, Task
 from sbo.landing.standin import FailingRegion, LandingLike, NaNRegion
-from sbo.methods.loop import Loop
 from sbo.methods.proposal import derive_seed
+from sbo.methods.surrogate import Loop
 from sbo.models.surrogate import HyperParams
 from sbo.problems.analytic import Quadratic
 from sbo.problems.protocol import Outcome
@@ -293,7 +293,7 @@ def test_resume_with_failures_and_classifier_equals_uninterrupted(tmp_path):
 
 def test_loop_ignores_baseline_records_in_a_shared_store(tmp_path):
     from sbo.landing.standin import get_problem
-    from sbo.methods.loop import Loop
+    from sbo.methods.surrogate import Loop
     from sbo.store.store import EvaluationRecord, Store
 
     problem = get_problem("quadratic")

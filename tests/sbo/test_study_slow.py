@@ -6,7 +6,7 @@ import pytest
 from sbo.config import LoopConfig, SearchConfig, StopConfig, TuningConfig
 from sbo.evaluators import SerialEvaluator
 from sbo.landing.standin import LandingLike
-from sbo.methods.loop import Loop
+from sbo.methods.surrogate import Loop
 from sbo.search.input_search import sobol
 
 pytestmark = pytest.mark.slow

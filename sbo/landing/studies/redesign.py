@@ -36,8 +36,8 @@ from sbo.landing.studies.runs import (
 )
 from sbo.landing.studies.shared import product_hyper
 from sbo.landing.studies.training import RecordingSurrogate, fit_surrogate
-from sbo.methods.loop import Loop
 from sbo.methods.proposal import derive_seed, feasibility_model, training_data
+from sbo.methods.surrogate import Loop
 from sbo.search.input_search import InputSearch, sobol
 from sbo.store.records import EvaluationRecord
 

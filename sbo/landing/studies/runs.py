@@ -19,7 +19,7 @@ from sbo.config import LoopConfig, to_dict
 from sbo.landing.studies.context import Study
 from sbo.landing.studies.data import ReuseEvaluator, read_records, run_fingerprint
 from sbo.landing.studies.shared import DATA_RUN, TABLE1_RUN, datasets
-from sbo.methods.loop import Loop
+from sbo.methods.surrogate import Loop
 from sbo.objective import Objective
 from sbo.result import Point, Result
 from sbo.store.records import EvaluationRecord
