@@ -83,7 +83,7 @@ class BoTorchConstrained(BoTorchGP):
     def settings(self) -> dict:
         s = super().settings()
         s.update(
-            failure_policy="exclude + feasibility classifier (sbo.models.feasibility)",
+            failure_policy="exclude + feasibility classifier (sbo.feasibility)",  # label as published
             acquisition="LogEI x p(ok|x)",
             feasibility_weight=self.feasibility_weight,
         )

@@ -142,7 +142,7 @@ class HEBOConstrained(HEBOSearch):
     def settings(self) -> dict:
         s = super().settings()
         s.update(
-            failure_policy="exclude + feasibility classifier (sbo.models.feasibility) screening "
+            failure_policy="exclude + feasibility classifier (sbo.feasibility) screening "  # as published
             "HEBO's MACE Pareto candidates",
             candidates=self.candidates,
             p_min=self.p_min,
