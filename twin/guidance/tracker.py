@@ -45,15 +45,43 @@ from __future__ import annotations
 import math
 from typing import TYPE_CHECKING, Any
 
-import numpy as np
-
 from twin.constants import G_FPS2
-from twin.phases import PHASES, Phase
+from twin.guidance.reference import SampledReference
+from twin.phases import Phase
 
 if TYPE_CHECKING:
     from twin.state import SensedState
 
-__all__ = ["Phase", "PHASES", "SampledReference", "Tracker"]
+__all__ = [
+    "Tracker",
+    "K_HDOT",
+    "K_H",
+    "K_HI",
+    "H_ERR_SAT_FT",
+    "H_ERR_INT_SAT_FT",
+    "DNZ_LIMIT_G",
+    "FF_LEAD_S",
+    "K_FF",
+    "Q0_PSF",
+    "K_N",
+    "K_Q",
+    "K_QI",
+    "NZ_LEAD_FT",
+    "K_SB",
+    "K_SBI",
+    "SB_MAX_DEG",
+    "SB_HOLD_FT",
+    "K_Y",
+    "T_Y",
+    "PHI_MAX_DEG",
+    "K_PHI",
+    "K_P",
+    "K_R",
+    "K_BETA",
+    "K_THETA",
+    "T_HOLD_S",
+    "THETA_MAX_DEG",
+]
 
 
 # Members as module globals (``Phase.X`` is a slow class-attribute lookup in 3.11), compared by
@@ -108,63 +136,6 @@ THETA_MAX_DEG = 13.0  # pitch limit below h_final_flare (body flap touches at ~1
 
 _R2D = 180.0 / math.pi
 _D2R = math.pi / 180.0
-
-
-class SampledReference:
-    """The reference resampled on a uniform x grid for fast scalar lookup (2 ft spacing).
-
-    The alip samplers are vectorised numpy functions (~10 us a call); the twin needs scalars 25
-    times a second, so it samples once and interpolates in pure Python.
-    """
-
-    def __init__(self, reference: Any, dx_ft: float = 2.0) -> None:
-        x0 = float(reference.x_start_ft) - 3000.0
-        x1 = float(reference.touchdown.x_ft) + 6000.0
-        n = int((x1 - x0) / dx_ft) + 2
-        x = x0 + dx_ft * np.arange(n)
-        self.x0 = x0
-        self.dx = dx_ft
-        self.inv_dx = 1.0 / dx_ft
-        self.n = n
-        self.h = reference.altitude_ft(x).tolist()
-        self.slope = np.tan(np.radians(reference.flight_path_deg(x))).tolist()
-        self.curv = reference.curvature_per_ft(x).tolist()
-        self.keas = reference.speed_keas(x).tolist()
-        self.sb = reference.speedbrake_deg(x).tolist()
-        # ALIP's KEAS by height from the flare on (h falls monotonically there), 1 ft grid
-        xf = np.linspace(
-            float(reference.geometry.x_flare_ft), float(reference.touchdown.x_ft), 4000
-        )
-        hf = reference.altitude_ft(xf)
-        self.h_keas_top = float(hf[0])
-        h_grid = np.arange(0.0, self.h_keas_top + 1.0)
-        self.keas_at_h = np.interp(h_grid, hf[::-1], reference.speed_keas(xf)[::-1]).tolist()
-
-    def index(self, x_ft: float) -> tuple[int, float]:
-        """Grid index and fraction of x (clamped to the grid)."""
-        u = (x_ft - self.x0) * self.inv_dx
-        if u <= 0.0:
-            return 0, 0.0
-        i = int(u)
-        if i >= self.n - 1:
-            return self.n - 2, 1.0
-        return i, u - i
-
-    def keas_at_height(self, h_ft: float) -> float:
-        """ALIP's KEAS where the reference passes height ``h_ft`` (after the flare point; kt)."""
-        if h_ft <= 0.0:
-            return self.keas_at_h[0]
-        if h_ft >= self.h_keas_top:
-            return self.keas_at_h[-1]
-        i = int(h_ft)
-        a = self.keas_at_h[i]
-        return a + (h_ft - i) * (self.keas_at_h[i + 1] - a)
-
-    @staticmethod
-    def lerp(arr: list[float], i: int, f: float) -> float:
-        """Linear interpolation in a sampled list."""
-        a = arr[i]
-        return a + f * (arr[i + 1] - a)
 
 
 class Tracker:
