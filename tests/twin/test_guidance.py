@@ -72,7 +72,7 @@ def test_below_the_path_pulls_up_and_too_fast_opens_the_speedbrake(ref):
     s = on_path(ref, x)
     low.update(on_path(ref, x, h_ft=s.h_ft - 100.0, keas=s.keas + 5.0))
     assert low.nz_cmd - nominal.nz_cmd == pytest.approx(0.0048 * 100.0 + 0.00012 * 50 * DT)
-    assert low.sb_last_deg - nominal.sb_last_deg == pytest.approx(2.0 * 5.0)  # K_SB deg/kt
+    assert low.speedbrake.last_deg - nominal.speedbrake.last_deg == pytest.approx(2.0 * 5.0)  # K_SB
 
 
 def test_phases_flare_final_flare_and_rollout(ref):
@@ -131,7 +131,7 @@ def _in_final_flare(ref) -> tuple[Tracker, float]:
     tr.update(on_path(ref, x_flare + 10.0))
     h_ff = float(ref.iloads.h_final_flare_ft) - 1.0
     tr.update(on_path(ref, x_flare + 20.0, h_ft=h_ff, hdot_fps=-10.0))  # 5.9 s to contact
-    assert tr.phase is Phase.FINAL_FLARE and not tr.attitude_hold
+    assert tr.phase is Phase.FINAL_FLARE and not tr.sequencer.attitude_hold
     return tr, x_flare + 30.0
 
 
@@ -143,17 +143,17 @@ def test_touchdown_attitude_hold_latches_at_the_time_to_contact(ref, monkeypatch
     theta = math.radians(10.0)
     # 4 ft at 5 ft/s: 0.8 s to contact, still flying the load-factor loop
     tr.update(on_path(ref, x, h_ft=4.0, hdot_fps=-5.0, theta_rad=theta, nz_sensed_g=0.8))
-    assert not tr.attitude_hold
+    assert not tr.sequencer.attitude_hold
     assert tr.nz_cmd > 0.9  # the loop asks for more lift than the 0.8 g it has
     # 3.5 ft at 5 ft/s: 0.7 s -> the attitude it has is held, the load-factor error ignored
     tr.update(on_path(ref, x, h_ft=3.5, hdot_fps=-5.0, theta_rad=theta, nz_sensed_g=0.8))
-    assert tr.attitude_hold and tr.theta_hold_rad == theta
+    assert tr.sequencer.attitude_hold and tr.sequencer.theta_hold_rad == theta
     held = tr.update(on_path(ref, x, h_ft=3.0, hdot_fps=-5.0, theta_rad=theta, nz_sensed_g=0.5))
     same = tr.update(on_path(ref, x, h_ft=2.8, hdot_fps=-5.0, theta_rad=theta, nz_sensed_g=1.5))
     assert held[0] == pytest.approx(same[0])  # elevon: on attitude, not on the load factor
     # latched: climbing away (time to contact infinite) keeps the hold
     tr.update(on_path(ref, x, h_ft=5.0, hdot_fps=2.0, theta_rad=theta))
-    assert tr.attitude_hold
+    assert tr.sequencer.attitude_hold
     # nose below the held attitude: pitch up (elevon more trailing-edge up = smaller)
     low = tr.update(on_path(ref, x, h_ft=2.0, hdot_fps=-5.0, theta_rad=theta - 0.05))[0]
     assert low < same[0]
@@ -166,11 +166,11 @@ def test_touchdown_attitude_hold_off_and_never_above_the_final_flare(ref, monkey
     tr, x = _in_final_flare(ref)
     tr.update(on_path(ref, x, h_ft=0.5, hdot_fps=-5.0))
     tr.update(on_path(ref, x, h_ft=-1.0, hdot_fps=-5.0))  # an altimeter bias: sensed below 0
-    assert not tr.attitude_hold
+    assert not tr.sequencer.attitude_hold
     monkeypatch.setattr(guidance, "T_HOLD_S", 0.75)
     steep = Tracker(ref, DT, 3.0)  # on the steep glide a short time to contact means nothing
     steep.update(on_path(ref, float(ref.x_start_ft) + 100.0, h_ft=5.0, hdot_fps=-200.0))
-    assert not steep.attitude_hold
+    assert not steep.sequencer.attitude_hold
 
 
 def test_flare_speedbrake_reference_is_alip_keas_at_the_same_height(ref):
@@ -190,7 +190,7 @@ def test_below_the_flare_too_slow_closes_the_speedbrake_and_the_correction_holds
     tr = Tracker(ref, DT, 0.0)
     tr.update(on_path(ref, ref.geometry.x_flare_ft - 100.0))
     tr.update(on_path(ref, ref.geometry.x_flare_ft + 10.0))
-    tr.sb_offset_deg = 0.0
+    tr.speedbrake.offset_deg = 0.0
     on = on_path(ref, x)
     _, sb_on, *_ = tr.update(on)
     slow = on_path(ref, x, keas=on.keas - 5.0)
