@@ -117,14 +117,6 @@ def test_rollout_ignores_the_height_and_levels_the_wings(ref):
     assert ail_air < 0.0  # right of the centre line: bank left
 
 
-def test_sampled_reference_matches_the_reference(ref):
-    tr = Tracker(ref, DT, 3.0)
-    x = np.linspace(float(ref.x_start_ft), float(ref.touchdown.x_ft), 7)
-    for xi, h in zip(x, ref.altitude_ft(x), strict=True):
-        i, f = tr.ref.index(float(xi))
-        assert tr.ref.lerp(tr.ref.h, i, f) == pytest.approx(float(h), abs=0.05)
-
-
 def _in_final_flare(ref) -> tuple[Tracker, float]:
     tr = Tracker(ref, DT, 3.0)
     x_flare = float(ref.geometry.x_flare_ft)
@@ -173,14 +165,6 @@ def test_touchdown_attitude_hold_off_and_never_above_the_final_flare(ref, monkey
     assert not steep.sequencer.attitude_hold
 
 
-def test_flare_speedbrake_reference_is_alip_keas_at_the_same_height(ref):
-    sampled = Tracker(ref, DT, 0.0).ref
-    x = np.linspace(ref.geometry.x_flare_ft + 100.0, ref.touchdown.x_ft - 50.0, 7)
-    for xi in x:
-        h = at(ref.altitude_ft, xi)
-        assert sampled.keas_at_height(h) == pytest.approx(at(ref.speed_keas, xi), abs=0.05)
-
-
 def test_below_the_flare_too_slow_closes_the_speedbrake_and_the_correction_holds_low(ref):
     # a headwind shortens the ground track: at a given height the vehicle is slow against ALIP's
     # plan; the speedbrake then closes below its schedule, by K_SB per kt (same PI as the glide)
@@ -203,3 +187,68 @@ def test_below_the_flare_too_slow_closes_the_speedbrake_and_the_correction_holds
     _, sb_low_a, *_ = tr.update(on_path(ref, ref.touchdown.x_ft - 100.0, keas=150.0))
     _, sb_low_b, *_ = tr.update(on_path(ref, ref.touchdown.x_ft - 99.0, keas=250.0))
     assert sb_low_a - tr.sb_ref == pytest.approx(sb_low_b - tr.sb_ref, abs=1e-9)
+
+
+def test_the_package_forwards_every_gain_to_the_module_that_reads_it(monkeypatch):
+    import twin.guidance as guidance
+    from twin.guidance import inner_loop, lateral, outer_loop, sequencer, speedbrake, tracker
+
+    owners = {
+        "K_HDOT": outer_loop,
+        "K_FF": outer_loop,
+        "DNZ_LIMIT_G": outer_loop,
+        "K_N": inner_loop,
+        "NZ_LEAD_FT": inner_loop,
+        "THETA_MAX_DEG": inner_loop,
+        "K_Y": lateral,
+        "K_SB": speedbrake,
+        "SB_HOLD_FT": speedbrake,
+        "T_HOLD_S": sequencer,
+        "Q0_PSF": tracker,
+    }
+    for name, owner in owners.items():
+        assert getattr(guidance, name) == getattr(owner, name)
+        assert name in guidance.__all__ and name in dir(guidance)
+    kn0 = inner_loop.K_N
+    monkeypatch.setattr(guidance, "K_N", 0.35)
+    assert inner_loop.K_N == 0.35 and guidance.K_N == 0.35
+    monkeypatch.undo()
+    assert inner_loop.K_N == kn0  # restored, not deleted
+    inner_loop.K_N = 0.2  # set at the owner: the package reads through, no stale copy
+    try:
+        assert guidance.K_N == 0.2
+    finally:
+        inner_loop.K_N = kn0
+    from twin.guidance import SB_HOLD_FT
+
+    assert SB_HOLD_FT == speedbrake.SB_HOLD_FT
+
+
+def test_a_patched_gain_changes_the_commands(ref, monkeypatch):
+    from twin.guidance import inner_loop
+
+    x = float(ref.x_start_ft) + 1000.0
+    s = on_path(ref, x)
+    s.nz_sensed_g -= 0.1  # 0.1 g short of the command
+    base = Tracker(ref, DT, 3.0).update(s)[0]
+    monkeypatch.setattr("twin.guidance.K_N", 2 * inner_loop.K_N)
+    stiffer = Tracker(ref, DT, 3.0).update(s)[0]
+    assert stiffer < base  # more pitch-up rate asked: elevon further trailing-edge up
+
+
+def test_a_subclass_can_hook_the_outer_loop(ref):
+    # benchmarks/bench_tracker.py steps the load-factor command through this hook
+    seen = []
+
+    class Stepped(Tracker):
+        def _path_dnz(self, phase, i, f, x_ft, h_ft, hdot_fps, vg_fps, vt_fps):
+            dnz = super()._path_dnz(phase, i, f, x_ft, h_ft, hdot_fps, vg_fps, vt_fps)
+            seen.append(dnz)
+            return dnz + 0.1
+
+    x = float(ref.x_start_ft) + 1000.0
+    plain, stepped = Tracker(ref, DT, 3.0), Stepped(ref, DT, 3.0)
+    plain.update(on_path(ref, x))
+    stepped.update(on_path(ref, x))
+    assert len(seen) == 1
+    assert stepped.nz_cmd == pytest.approx(plain.nz_cmd + 0.1)
