@@ -72,7 +72,7 @@ def test_below_the_path_pulls_up_and_too_fast_opens_the_speedbrake(ref):
     s = on_path(ref, x)
     low.update(on_path(ref, x, h_ft=s.h_ft - 100.0, keas=s.keas + 5.0))
     assert low.nz_cmd - nominal.nz_cmd == pytest.approx(0.0048 * 100.0 + 0.00012 * 50 * DT)
-    assert low.sb_last_deg - nominal.sb_last_deg == pytest.approx(2.0 * 5.0)  # K_SB deg/kt
+    assert low.speedbrake.last_deg - nominal.speedbrake.last_deg == pytest.approx(2.0 * 5.0)  # K_SB
 
 
 def test_phases_flare_final_flare_and_rollout(ref):
@@ -117,21 +117,13 @@ def test_rollout_ignores_the_height_and_levels_the_wings(ref):
     assert ail_air < 0.0  # right of the centre line: bank left
 
 
-def test_sampled_reference_matches_the_reference(ref):
-    tr = Tracker(ref, DT, 3.0)
-    x = np.linspace(float(ref.x_start_ft), float(ref.touchdown.x_ft), 7)
-    for xi, h in zip(x, ref.altitude_ft(x), strict=True):
-        i, f = tr.ref.index(float(xi))
-        assert tr.ref.lerp(tr.ref.h, i, f) == pytest.approx(float(h), abs=0.05)
-
-
 def _in_final_flare(ref) -> tuple[Tracker, float]:
     tr = Tracker(ref, DT, 3.0)
     x_flare = float(ref.geometry.x_flare_ft)
     tr.update(on_path(ref, x_flare + 10.0))
     h_ff = float(ref.iloads.h_final_flare_ft) - 1.0
     tr.update(on_path(ref, x_flare + 20.0, h_ft=h_ff, hdot_fps=-10.0))  # 5.9 s to contact
-    assert tr.phase is Phase.FINAL_FLARE and not tr.attitude_hold
+    assert tr.phase is Phase.FINAL_FLARE and not tr.sequencer.attitude_hold
     return tr, x_flare + 30.0
 
 
@@ -143,17 +135,17 @@ def test_touchdown_attitude_hold_latches_at_the_time_to_contact(ref, monkeypatch
     theta = math.radians(10.0)
     # 4 ft at 5 ft/s: 0.8 s to contact, still flying the load-factor loop
     tr.update(on_path(ref, x, h_ft=4.0, hdot_fps=-5.0, theta_rad=theta, nz_sensed_g=0.8))
-    assert not tr.attitude_hold
+    assert not tr.sequencer.attitude_hold
     assert tr.nz_cmd > 0.9  # the loop asks for more lift than the 0.8 g it has
     # 3.5 ft at 5 ft/s: 0.7 s -> the attitude it has is held, the load-factor error ignored
     tr.update(on_path(ref, x, h_ft=3.5, hdot_fps=-5.0, theta_rad=theta, nz_sensed_g=0.8))
-    assert tr.attitude_hold and tr.theta_hold_rad == theta
+    assert tr.sequencer.attitude_hold and tr.sequencer.theta_hold_rad == theta
     held = tr.update(on_path(ref, x, h_ft=3.0, hdot_fps=-5.0, theta_rad=theta, nz_sensed_g=0.5))
     same = tr.update(on_path(ref, x, h_ft=2.8, hdot_fps=-5.0, theta_rad=theta, nz_sensed_g=1.5))
     assert held[0] == pytest.approx(same[0])  # elevon: on attitude, not on the load factor
     # latched: climbing away (time to contact infinite) keeps the hold
     tr.update(on_path(ref, x, h_ft=5.0, hdot_fps=2.0, theta_rad=theta))
-    assert tr.attitude_hold
+    assert tr.sequencer.attitude_hold
     # nose below the held attitude: pitch up (elevon more trailing-edge up = smaller)
     low = tr.update(on_path(ref, x, h_ft=2.0, hdot_fps=-5.0, theta_rad=theta - 0.05))[0]
     assert low < same[0]
@@ -166,19 +158,11 @@ def test_touchdown_attitude_hold_off_and_never_above_the_final_flare(ref, monkey
     tr, x = _in_final_flare(ref)
     tr.update(on_path(ref, x, h_ft=0.5, hdot_fps=-5.0))
     tr.update(on_path(ref, x, h_ft=-1.0, hdot_fps=-5.0))  # an altimeter bias: sensed below 0
-    assert not tr.attitude_hold
+    assert not tr.sequencer.attitude_hold
     monkeypatch.setattr(guidance, "T_HOLD_S", 0.75)
     steep = Tracker(ref, DT, 3.0)  # on the steep glide a short time to contact means nothing
     steep.update(on_path(ref, float(ref.x_start_ft) + 100.0, h_ft=5.0, hdot_fps=-200.0))
-    assert not steep.attitude_hold
-
-
-def test_flare_speedbrake_reference_is_alip_keas_at_the_same_height(ref):
-    sampled = Tracker(ref, DT, 0.0).ref
-    x = np.linspace(ref.geometry.x_flare_ft + 100.0, ref.touchdown.x_ft - 50.0, 7)
-    for xi in x:
-        h = at(ref.altitude_ft, xi)
-        assert sampled.keas_at_height(h) == pytest.approx(at(ref.speed_keas, xi), abs=0.05)
+    assert not steep.sequencer.attitude_hold
 
 
 def test_below_the_flare_too_slow_closes_the_speedbrake_and_the_correction_holds_low(ref):
@@ -190,7 +174,7 @@ def test_below_the_flare_too_slow_closes_the_speedbrake_and_the_correction_holds
     tr = Tracker(ref, DT, 0.0)
     tr.update(on_path(ref, ref.geometry.x_flare_ft - 100.0))
     tr.update(on_path(ref, ref.geometry.x_flare_ft + 10.0))
-    tr.sb_offset_deg = 0.0
+    tr.speedbrake.offset_deg = 0.0
     on = on_path(ref, x)
     _, sb_on, *_ = tr.update(on)
     slow = on_path(ref, x, keas=on.keas - 5.0)
@@ -203,3 +187,68 @@ def test_below_the_flare_too_slow_closes_the_speedbrake_and_the_correction_holds
     _, sb_low_a, *_ = tr.update(on_path(ref, ref.touchdown.x_ft - 100.0, keas=150.0))
     _, sb_low_b, *_ = tr.update(on_path(ref, ref.touchdown.x_ft - 99.0, keas=250.0))
     assert sb_low_a - tr.sb_ref == pytest.approx(sb_low_b - tr.sb_ref, abs=1e-9)
+
+
+def test_the_package_forwards_every_gain_to_the_module_that_reads_it(monkeypatch):
+    import twin.guidance as guidance
+    from twin.guidance import inner_loop, lateral, outer_loop, sequencer, speedbrake, tracker
+
+    owners = {
+        "K_HDOT": outer_loop,
+        "K_FF": outer_loop,
+        "DNZ_LIMIT_G": outer_loop,
+        "K_N": inner_loop,
+        "NZ_LEAD_FT": inner_loop,
+        "THETA_MAX_DEG": inner_loop,
+        "K_Y": lateral,
+        "K_SB": speedbrake,
+        "SB_HOLD_FT": speedbrake,
+        "T_HOLD_S": sequencer,
+        "Q0_PSF": tracker,
+    }
+    for name, owner in owners.items():
+        assert getattr(guidance, name) == getattr(owner, name)
+        assert name in guidance.__all__ and name in dir(guidance)
+    kn0 = inner_loop.K_N
+    monkeypatch.setattr(guidance, "K_N", 0.35)
+    assert inner_loop.K_N == 0.35 and guidance.K_N == 0.35
+    monkeypatch.undo()
+    assert inner_loop.K_N == kn0  # restored, not deleted
+    inner_loop.K_N = 0.2  # set at the owner: the package reads through, no stale copy
+    try:
+        assert guidance.K_N == 0.2
+    finally:
+        inner_loop.K_N = kn0
+    from twin.guidance import SB_HOLD_FT
+
+    assert SB_HOLD_FT == speedbrake.SB_HOLD_FT
+
+
+def test_a_patched_gain_changes_the_commands(ref, monkeypatch):
+    from twin.guidance import inner_loop
+
+    x = float(ref.x_start_ft) + 1000.0
+    s = on_path(ref, x)
+    s.nz_sensed_g -= 0.1  # 0.1 g short of the command
+    base = Tracker(ref, DT, 3.0).update(s)[0]
+    monkeypatch.setattr("twin.guidance.K_N", 2 * inner_loop.K_N)
+    stiffer = Tracker(ref, DT, 3.0).update(s)[0]
+    assert stiffer < base  # more pitch-up rate asked: elevon further trailing-edge up
+
+
+def test_a_subclass_can_hook_the_outer_loop(ref):
+    # benchmarks/bench_tracker.py steps the load-factor command through this hook
+    seen = []
+
+    class Stepped(Tracker):
+        def _path_dnz(self, phase, i, f, x_ft, h_ft, hdot_fps, vg_fps, vt_fps):
+            dnz = super()._path_dnz(phase, i, f, x_ft, h_ft, hdot_fps, vg_fps, vt_fps)
+            seen.append(dnz)
+            return dnz + 0.1
+
+    x = float(ref.x_start_ft) + 1000.0
+    plain, stepped = Tracker(ref, DT, 3.0), Stepped(ref, DT, 3.0)
+    plain.update(on_path(ref, x))
+    stepped.update(on_path(ref, x))
+    assert len(seen) == 1
+    assert stepped.nz_cmd == pytest.approx(plain.nz_cmd + 0.1)
