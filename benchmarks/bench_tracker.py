@@ -126,14 +126,14 @@ def _stepped_tracker(height_ft: float):
 def _fly_with(ref, tracker_cls, kn: float):
     import twin
     import twin.flight as flight
-    import twin.guidance as guidance
+    from twin.guidance import inner_loop
 
-    saved = flight.Tracker, guidance.K_N
-    flight.Tracker, guidance.K_N = tracker_cls, kn
+    saved = flight.Tracker, inner_loop.K_N
+    flight.Tracker, inner_loop.K_N = tracker_cls, kn
     try:
         return twin.fly(ref, log=True)
     finally:
-        flight.Tracker, guidance.K_N = saved
+        flight.Tracker, inner_loop.K_N = saved
 
 
 def step(kns: list[float]) -> dict:

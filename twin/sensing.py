@@ -11,9 +11,9 @@ from __future__ import annotations
 import math
 from typing import TYPE_CHECKING
 
-from twin import guidance
 from twin.constants import G_FPS2, ModelGeometry
 from twin.flex import FlexMode, NotchFilter
+from twin.guidance import inner_loop
 from twin.slosh import Slosh
 from twin.state import SensedState
 
@@ -73,7 +73,7 @@ class Sensors:
         self.slosh = slosh
         self.lift_scale = lift_scale
         self.dt = dt_s
-        self.nz_lead_ft = guidance.NZ_LEAD_FT
+        self.nz_lead_ft = inner_loop.NZ_LEAD_FT
         self.notch_q = NotchFilter(notch_hz, dt_s)
         self.notch_nz = NotchFilter(notch_hz, dt_s)
         self.notch_q.reset(0.0)
@@ -126,7 +126,7 @@ class Sensors:
         b = self.b
         q_meas = s.q_rad_s
         nz = s.nz_g
-        # load factor blended guidance.NZ_LEAD_FT ahead of the CG: removes the elevon's
+        # load factor blended inner_loop.NZ_LEAD_FT ahead of the CG: removes the elevon's
         # direct-lift non-minimum phase; flex adds the accelerometer error
         nz_meas = nz + self.nz_lead_ft * b.qdot_rad_s2.get_double_value() / G_FPS2
         m_ext = 0.0

@@ -40,7 +40,7 @@ class SensedState:
     q_sensed_rad_s : float
         Gyro pitch rate with bending, notch-filtered, rad/s (what the DAP feeds back).
     nz_sensed_g : float
-        Load factor blended ``guidance.NZ_LEAD_FT`` ahead of the CG, with bending,
+        Load factor blended ``twin.guidance.inner_loop.NZ_LEAD_FT`` ahead of the CG, with bending,
         notch-filtered, g (what the DAP feeds back).
     """
 

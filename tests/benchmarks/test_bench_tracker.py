@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-import twin.guidance as guidance
+from twin.guidance import inner_loop
 
 BENCH = Path(__file__).resolve().parents[2] / "benchmarks"
 _spec = importlib.util.spec_from_file_location("bench_tracker", BENCH / "bench_tracker.py")
@@ -16,9 +16,9 @@ _spec.loader.exec_module(bench)
 
 
 def test_step_response_dips_the_wrong_way_then_follows_the_command():
-    kn0 = guidance.K_N
+    kn0 = inner_loop.K_N
     res = bench.step([0.10])
-    assert guidance.K_N == kn0  # the gain patch is undone
+    assert inner_loop.K_N == kn0  # the gain patch is undone
     for height in bench.STEP_HEIGHTS_FT:
         frac = list(res[f"K_N=0.1 h={height:g}ft"]["fraction_of_step"].values())
         assert frac[0] < -0.2  # elevon non-minimum phase: the nose-up elevon first drops n_z

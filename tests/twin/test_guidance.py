@@ -128,9 +128,9 @@ def _in_final_flare(ref) -> tuple[Tracker, float]:
 
 
 def test_touchdown_attitude_hold_latches_at_the_time_to_contact(ref, monkeypatch):
-    import twin.guidance as guidance
+    from twin.guidance import sequencer
 
-    monkeypatch.setattr(guidance, "T_HOLD_S", 0.75)
+    monkeypatch.setattr(sequencer, "T_HOLD_S", 0.75)
     tr, x = _in_final_flare(ref)
     theta = math.radians(10.0)
     # 4 ft at 5 ft/s: 0.8 s to contact, still flying the load-factor loop
@@ -152,14 +152,14 @@ def test_touchdown_attitude_hold_latches_at_the_time_to_contact(ref, monkeypatch
 
 
 def test_touchdown_attitude_hold_off_and_never_above_the_final_flare(ref, monkeypatch):
-    import twin.guidance as guidance
+    from twin.guidance import sequencer
 
-    monkeypatch.setattr(guidance, "T_HOLD_S", 0.0)
+    monkeypatch.setattr(sequencer, "T_HOLD_S", 0.0)
     tr, x = _in_final_flare(ref)
     tr.update(on_path(ref, x, h_ft=0.5, hdot_fps=-5.0))
     tr.update(on_path(ref, x, h_ft=-1.0, hdot_fps=-5.0))  # an altimeter bias: sensed below 0
     assert not tr.sequencer.attitude_hold
-    monkeypatch.setattr(guidance, "T_HOLD_S", 0.75)
+    monkeypatch.setattr(sequencer, "T_HOLD_S", 0.75)
     steep = Tracker(ref, DT, 3.0)  # on the steep glide a short time to contact means nothing
     steep.update(on_path(ref, float(ref.x_start_ft) + 100.0, h_ft=5.0, hdot_fps=-200.0))
     assert not steep.sequencer.attitude_hold
@@ -168,7 +168,7 @@ def test_touchdown_attitude_hold_off_and_never_above_the_final_flare(ref, monkey
 def test_below_the_flare_too_slow_closes_the_speedbrake_and_the_correction_holds_low(ref):
     # a headwind shortens the ground track: at a given height the vehicle is slow against ALIP's
     # plan; the speedbrake then closes below its schedule, by K_SB per kt (same PI as the glide)
-    from twin import guidance
+    from twin.guidance import speedbrake
 
     x = ref.geometry.x_flare_ft + 3000.0
     tr = Tracker(ref, DT, 0.0)
@@ -179,49 +179,14 @@ def test_below_the_flare_too_slow_closes_the_speedbrake_and_the_correction_holds
     _, sb_on, *_ = tr.update(on)
     slow = on_path(ref, x, keas=on.keas - 5.0)
     _, sb_slow, *_ = tr.update(slow)
-    assert sb_slow == pytest.approx(max(sb_on - 5.0 * guidance.K_SB, 0.0), abs=0.2)
+    assert sb_slow == pytest.approx(max(sb_on - 5.0 * speedbrake.K_SB, 0.0), abs=0.2)
     # below SB_HOLD_FT the correction no longer moves, whatever the speed
     low = on_path(ref, ref.touchdown.x_ft - 100.0)
-    assert low.h_ft < guidance.SB_HOLD_FT
+    assert low.h_ft < speedbrake.SB_HOLD_FT
     tr.phase = Phase.FINAL_FLARE
     _, sb_low_a, *_ = tr.update(on_path(ref, ref.touchdown.x_ft - 100.0, keas=150.0))
     _, sb_low_b, *_ = tr.update(on_path(ref, ref.touchdown.x_ft - 99.0, keas=250.0))
     assert sb_low_a - tr.sb_ref == pytest.approx(sb_low_b - tr.sb_ref, abs=1e-9)
-
-
-def test_the_package_forwards_every_gain_to_the_module_that_reads_it(monkeypatch):
-    import twin.guidance as guidance
-    from twin.guidance import inner_loop, lateral, outer_loop, sequencer, speedbrake, tracker
-
-    owners = {
-        "K_HDOT": outer_loop,
-        "K_FF": outer_loop,
-        "DNZ_LIMIT_G": outer_loop,
-        "K_N": inner_loop,
-        "NZ_LEAD_FT": inner_loop,
-        "THETA_MAX_DEG": inner_loop,
-        "K_Y": lateral,
-        "K_SB": speedbrake,
-        "SB_HOLD_FT": speedbrake,
-        "T_HOLD_S": sequencer,
-        "Q0_PSF": tracker,
-    }
-    for name, owner in owners.items():
-        assert getattr(guidance, name) == getattr(owner, name)
-        assert name in guidance.__all__ and name in dir(guidance)
-    kn0 = inner_loop.K_N
-    monkeypatch.setattr(guidance, "K_N", 0.35)
-    assert inner_loop.K_N == 0.35 and guidance.K_N == 0.35
-    monkeypatch.undo()
-    assert inner_loop.K_N == kn0  # restored, not deleted
-    inner_loop.K_N = 0.2  # set at the owner: the package reads through, no stale copy
-    try:
-        assert guidance.K_N == 0.2
-    finally:
-        inner_loop.K_N = kn0
-    from twin.guidance import SB_HOLD_FT
-
-    assert SB_HOLD_FT == speedbrake.SB_HOLD_FT
 
 
 def test_a_patched_gain_changes_the_commands(ref, monkeypatch):
@@ -231,7 +196,7 @@ def test_a_patched_gain_changes_the_commands(ref, monkeypatch):
     s = on_path(ref, x)
     s.nz_sensed_g -= 0.1  # 0.1 g short of the command
     base = Tracker(ref, DT, 3.0).update(s)[0]
-    monkeypatch.setattr("twin.guidance.K_N", 2 * inner_loop.K_N)
+    monkeypatch.setattr(inner_loop, "K_N", 2 * inner_loop.K_N)
     stiffer = Tracker(ref, DT, 3.0).update(s)[0]
     assert stiffer < base  # more pitch-up rate asked: elevon further trailing-edge up
 

@@ -108,11 +108,11 @@ def test_flare_speedbrake_loop_takes_out_the_wind_speed_error(nominal, wind_kt, 
     # less; SB_HOLD_FT above every height switches the correction off. From about 8 kt of
     # headwind the panels close fully (ALIP's schedule leaves ~21 deg below 1,000 ft), so a
     # strong headwind keeps part of its error
-    from twin import guidance
+    from twin.guidance import speedbrake
 
     dist = twin.Disturbances(headwind_kt=wind_kt, wind_shear_exponent=1 / 7)
     loop = twin.fly(nominal_reference(), disturbances=dist, log=True)
-    monkeypatch.setattr(guidance, "SB_HOLD_FT", 1e9)
+    monkeypatch.setattr(speedbrake, "SB_HOLD_FT", 1e9)
     schedule = twin.fly(nominal_reference(), disturbances=dist)
     assert loop.status == schedule.status == "ok"
     error_loop = loop.keas - nominal.keas

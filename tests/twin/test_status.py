@@ -9,8 +9,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import twin
-import twin.guidance
 from tests.twin.conftest import OFF, nominal_reference
+from twin.guidance import inner_loop
 
 
 class Proxy:
@@ -32,8 +32,8 @@ def test_energy_starved_vehicle_lands_hard_and_short():
 
 
 def test_tail_strike_without_attitude_protection(monkeypatch):
-    monkeypatch.setattr(twin.guidance, "THETA_MAX_DEG", 30.0)
-    monkeypatch.setattr(twin.guidance, "K_N", 0.35)  # a brisk pull-up: the old load-factor gain
+    monkeypatch.setattr(inner_loop, "THETA_MAX_DEG", 30.0)
+    monkeypatch.setattr(inner_loop, "K_N", 0.35)  # a brisk pull-up: the old load-factor gain
     ref = nominal_reference()
     floaty = Proxy(ref, iloads=Proxy(ref.iloads, hdot_final_fps=0.0))  # flare to level flight
     td = twin.fly(floaty, disturbances=OFF)
@@ -49,7 +49,7 @@ def test_lift_deficit_loses_control():
 
 
 def test_unstable_gains_diverge(monkeypatch):
-    monkeypatch.setattr(twin.guidance, "K_N", 2.0)
+    monkeypatch.setattr(inner_loop, "K_N", 2.0)
     td = twin.fly(nominal_reference(), disturbances=OFF)
     assert td.status == "diverged"
     assert "deg" in td.reason or " g " in td.reason
@@ -77,7 +77,7 @@ def test_hard_landing_is_a_crash():
 
 
 def test_climbing_flare_is_no_touchdown(monkeypatch):
-    monkeypatch.setattr(twin.guidance, "THETA_MAX_DEG", 30.0)
+    monkeypatch.setattr(inner_loop, "THETA_MAX_DEG", 30.0)
     ref = nominal_reference()
     floaty = Proxy(ref, iloads=Proxy(ref.iloads, hdot_final_fps=4.0))
     td = twin.fly(floaty, disturbances=OFF)
