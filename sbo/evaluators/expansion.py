@@ -11,7 +11,8 @@ sits between the loop and any other evaluator (serial, processes, Dask):
 2. every member task of the batch runs on the inner evaluator, all at once, so the members of a
    query (and the queries of an initial design) run in parallel;
 3. each finished member is stored at once in the *member store* (a second run of the same store
-   file, see :func:`member_run_id`), so a ``kill -9`` loses at most the flights in progress;
+   file, see :func:`member_run_id`; :func:`sbo.evaluators.tasks.run_missing`), so a ``kill -9``
+   loses at most the members in progress;
 4. once all N members of a query are stored, the query's outcome is ``aggregate`` of their
    outcomes in member order, yielded to the loop, which stores it as the query's record.
 
@@ -26,6 +27,7 @@ from collections.abc import Iterator, Sequence
 from typing import Any
 
 from sbo.evaluators.base import Task
+from sbo.evaluators.tasks import run_missing
 from sbo.problems.protocol import Outcome, Problem
 from sbo.store.keys import draw_key, is_loop_key, iteration_of, source_of
 from sbo.store.records import EvaluationRecord
@@ -100,10 +102,17 @@ class ExpandingEvaluator:
                 yield t, self._aggregate(problem, keys[t.key])
         if not todo:
             return
-        for member, out in self.inner.run(problem.member_problem(), todo):
+
+        def record_of(member: Task, out: Outcome) -> EvaluationRecord:
             parent = parent_of[member.key]
-            rec = _member_record(self.store, member.key, parent, member.x, out, self.seed)
-            self._members[member.key] = self.store.add(rec)
+            return _member_record(self.store, member.key, parent, member.x, out, self.seed)
+
+        stored = run_missing(
+            self.inner, problem.member_problem(), todo, record_of, store=self.store
+        )
+        for member, rec in stored:
+            parent = parent_of[member.key]
+            self._members[member.key] = rec
             self.n_run += 1
             missing[parent] -= 1
             if missing[parent] == 0:

@@ -292,33 +292,40 @@ class Loop:
         return tasks
 
     def tell(self, task, outcome: Outcome) -> EvaluationRecord:
-        """Record the outcome of an asked task (stored in the store immediately)."""
+        """Record the outcome of an asked task (stored at once; ValueError if told or not asked)."""
+        return self._told(task, self.store.add(self._record_of(task, outcome)))
+
+    def _record_of(self, task, outcome: Outcome) -> EvaluationRecord:
         key = task.key
         if key in self._records:
             raise ValueError(f"{key!r} was already told")
         if not self.owns(key):
             raise ValueError(f"{key!r} is not a key this loop asked for")
         i = -1 if is_initial_data(key) else self.iteration_of_key(key)
-        rec = EvaluationRecord.from_outcome(
+        return EvaluationRecord.from_outcome(
             key, self.run_id, i, source_of(key), self.config.seed, task.x, outcome
         )
-        rec = self.store.add(rec)
-        self._records[key] = rec
-        self._pending = [t for t in self._pending if t.key != key]
+
+    def _told(self, task, rec: EvaluationRecord) -> EvaluationRecord:
+        self._records[task.key] = rec
+        self._pending = [t for t in self._pending if t.key != task.key]
         return rec
 
     # ------------------------------------------------------------------ run / result
     def run(self) -> Result:
-        """Ask, evaluate and tell until a stopping criterion holds; the :class:`Result`."""
+        """Ask, evaluate and tell until a stopping criterion holds; the :class:`Result`.
+
+        Ask/tell (a batch depends on the records told before it): only a batch's evaluate-and-
+        store step is :func:`sbo.evaluators.tasks.run_missing` (tell's records, then told)."""
         from tqdm.auto import tqdm
+
+        from sbo.evaluators import make_evaluator
+        from sbo.evaluators.tasks import run_missing
 
         own = self.evaluator is None
         if own:
-            from sbo.evaluators import make_evaluator
-
             self.evaluator = make_evaluator()
-        n0 = self.config.n_initial + 1
-        done0 = sum(1 for k in self._records if is_initial_data(k))
+        n0, done0 = self.config.n_initial + 1, sum(1 for k in self._records if is_initial_data(k))
         quiet = not self.progress
         bar_init = tqdm(total=n0, initial=done0, desc="initial design", disable=quiet)
         bar_iter = None
@@ -334,8 +341,11 @@ class Loop:
                 if not tasks:
                     break
                 bar = bar_init if bar_iter is None else bar_iter
-                for task, outcome in self.evaluator.run(self.problem, tasks):
-                    self.tell(task, outcome)
+                stored = run_missing(
+                    self.evaluator, self.problem, tasks, self._record_of, store=self.store
+                )
+                for task, rec in stored:
+                    self._told(task, rec)
                     bar.set_postfix(best=f"{self._best_loss():.4g}", refresh=False)
                     bar.update(1)
         finally:

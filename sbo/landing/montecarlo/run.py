@@ -1,9 +1,9 @@
 """The Monte Carlo driver: plan once, fly N dispersed draws on an evaluator, store every flight.
 
 Every flight is committed to the SQLite store (:class:`sbo.store.store.Store`, the optimiser's store)
-as it finishes, under the key ``mc/<index>``, with its draw as the input vector; ``--resume``
-flies only the indices not yet stored, so a killed run loses at most the flights in progress
-and repeats none. The store's fingerprint covers the i-loads, the vehicle, the dispersion set,
+as it finishes (:func:`sbo.evaluators.tasks.run_missing`), under the key ``mc/<index>``, with its
+draw as the input vector; ``--resume`` flies only the indices not yet stored, so a killed run
+loses at most the flights in progress and repeats none. The store's fingerprint covers the i-loads, the vehicle, the dispersion set,
 the seed, the runway and the simulation version, so a resume with anything else is refused.
 """
 
@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from sbo.evaluators import Evaluator, Task
+from sbo.evaluators.tasks import fixed_record, run_missing
 from sbo.landing.montecarlo.problem import DRAW_NAMES, DispersedLanding
 from sbo.landing.montecarlo.summary import OUTPUTS, Flight, Limits, summarize
 from sbo.store.fingerprint import fingerprint_of
@@ -135,14 +136,9 @@ def run_montecarlo(
     """
     problem = _problem(config, reference)
     done = {r.key for r in store.records()}
-    tasks = [
-        Task(flight_key(i), problem.vector(i)) for i in range(config.n) if flight_key(i) not in done
-    ]
-    for task, outcome in evaluator.run(problem, tasks):
-        rec = EvaluationRecord.from_outcome(
-            task.key, store.run_id, -1, SOURCE, config.seed, task.x, outcome
-        )
-        store.add(rec)
+    tasks = (Task(flight_key(i), problem.vector(i)) for i in range(config.n))
+    record_of = fixed_record(store.run_id, SOURCE, config.seed)
+    for _, rec in run_missing(evaluator, problem, tasks, record_of, store=store, stored=done):
         if on_flight is not None:
             on_flight(flight_of(rec))
     return [f for f in load_flights(store) if f.index < config.n]

@@ -1,7 +1,8 @@
 """The twin evaluations the analyses share, kept in one SQLite store and flown once.
 
 * :func:`fly`: evaluate the tasks of a run that its store does not hold yet (in parallel with the
-  product's evaluator), store each outcome as it finishes, return the run's records by key;
+  product's evaluator), store each outcome as it finishes (:func:`sbo.evaluators.tasks.run_missing`),
+  return the run's records by key;
 * :func:`grow_sobol`: a scrambled-Sobol sequence flown in chunks until it holds enough
   successful flights (its first points are the Table I run's initial design: the sequence is
   :func:`sbo.search.input_search.sobol` with the loop's seed, and a Sobol prefix does not depend on its length);
@@ -25,6 +26,7 @@ from typing import Any
 import numpy as np
 
 from sbo.evaluators import Task
+from sbo.evaluators.tasks import fixed_record, missing_tasks, run_missing
 from sbo.problems.protocol import Outcome
 from sbo.search.input_search import sobol
 from sbo.store.fingerprint import fingerprint_of
@@ -72,16 +74,12 @@ def fly(
     from tqdm.auto import tqdm
 
     with Store(store_path, run_id=run_id, fingerprint=fingerprint) as store:
-        have = {r.key for r in store.records()}
-        todo = [t for t in tasks if t.key not in have]
+        todo = missing_tasks(tasks, {r.key for r in store.records()})
         if todo:
             bar = tqdm(total=len(todo), desc=desc or run_id, disable=not progress, leave=False)
+            record_of = fixed_record(run_id, source, 0)
             try:
-                for task, outcome in evaluator.run(problem, todo):
-                    rec = EvaluationRecord.from_outcome(
-                        task.key, run_id, -1, source, 0, task.x, outcome
-                    )
-                    store.add(rec)
+                for _ in run_missing(evaluator, problem, todo, record_of, store=store):
                     bar.update(1)
             finally:
                 bar.close()

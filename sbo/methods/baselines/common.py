@@ -15,7 +15,8 @@ failed) for the methods that model them (the composite GP); the others ignore th
 :func:`run_baseline` continues one baseline from the initial records of a run: it evaluates one
 point per iteration (the same budget as the loop's iterations) and stores each as an
 :class:`~sbo.store.records.EvaluationRecord` with source ``"baseline"`` and key
-``"baseline/<method>/%06d"`` (:func:`sbo.store.keys.baseline_key`), so baseline data never mixes with
+``"baseline/<method>/%06d"`` (:func:`sbo.store.keys.baseline_key`; stored as it finishes by
+:func:`sbo.evaluators.tasks.run_missing`), so baseline data never mixes with
 the loop's ``nominal``/``initial/``/``iter/`` keys. Records of the method already in the store are replayed
 (the baseline is deterministic, so the replayed proposals must match them) and not re-simulated:
 an interrupted benchmark resumes.
@@ -223,6 +224,7 @@ def run_baseline(
         The method's ``budget`` records, in iteration order.
     """
     from sbo.evaluators import SerialEvaluator, Task
+    from sbo.evaluators.tasks import fixed_record, run_missing
 
     records = list(records)
     bounds = np.asarray(problem.bounds, dtype=float)
@@ -250,10 +252,10 @@ def run_baseline(
                     "store was written with another seed or configuration"
                 )
         else:
-            task = Task(key=key, x=tuple(x))
-            (_, outcome), *_ = list(evaluator.run(problem, [task]))
-            rec = EvaluationRecord.from_outcome(key, run_id, i, "baseline", seed, task.x, outcome)
-            rec = store.add(rec)
+            record_of = fixed_record(run_id, "baseline", seed, iteration=i)
+            (_, rec), *_ = list(
+                run_missing(evaluator, problem, [Task(key, x)], record_of, store=store)
+            )
         baseline.tell(u, record_loss(rec, objective), record_outputs(rec, n))
         out.append(rec)
     return out
