@@ -30,7 +30,7 @@ def main() -> None:
     import twin
     from sbo.evaluators import make_evaluator
     from sbo.evaluators.base import Task
-    from sbo.landing.montecarlo.problem import DispersedLanding
+    from sbo.landing.dispersed import DispersedFlight
     from twin.dispersions import Dispersions, flight_inputs
     from twin.runway import Runway
     from twin.sensor_model import SensorModel
@@ -43,7 +43,7 @@ def main() -> None:
         if dist.sensors is not None:
             SensorModel(dist.sensors, 3000)
     setup_s = (time.perf_counter() - t0) / 1000
-    problem = DispersedLanding(ref, twin.Vehicle(), d, 0, args.flights, Runway())
+    problem = DispersedFlight.montecarlo(ref, twin.Vehicle(), d, 0, args.flights, Runway())
     tasks = [Task(f"mc/{i:06d}", problem.vector(i)) for i in range(args.flights)]
     rates, start_s, flight_s = {}, {}, None
     for workers in (1, 2):

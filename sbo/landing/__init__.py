@@ -2,9 +2,12 @@
 
 :mod:`~sbo.landing.spec` (outputs, objective, tolerances, failure kinds, ``--aero``; no alip or
 twin) <- :mod:`~sbo.landing.problem` (:class:`LandingProblem`: i-loads -> ALIP -> twin) <-
-:mod:`~sbo.landing.robust` (:class:`RobustLandingProblem`: the i-loads over N dispersed flights).
+:mod:`~sbo.landing.dispersed` (:class:`DispersedFlight`: a reference through one dispersion draw,
+for the robust problem and the Monte Carlo) <- :mod:`~sbo.landing.robust`
+(:class:`RobustLandingProblem`: the i-loads over N dispersed flights).
 """
 
+from sbo.landing.dispersed import DispersedFlight
 from sbo.landing.problem import (
     TRAJECTORY_COLUMNS,
     LandingProblem,
@@ -14,7 +17,6 @@ from sbo.landing.problem import (
     simulation_version,
 )
 from sbo.landing.robust import (
-    DispersedFlight,
     RobustLandingProblem,
     build_robust_landing_problem,
     load_dispersions,

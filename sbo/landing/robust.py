@@ -1,11 +1,12 @@
 """Robust landing design: every query flies its i-loads through N dispersion draws.
 
-:class:`DispersedFlight` is one member flight (inputs: the 13 i-loads and the draw index): ALIP
-plans the i-loads with the designer's nominal knowledge (as :class:`~sbo.landing.LandingProblem`
-and the Monte Carlo driver do), then the twin flies that reference through draw
-``dispersions.draw(seed, index)`` (:func:`twin.dispersions.flight_inputs`). The same ``(seed,
-index)`` gives the same flight in any process, so every query sees the same N days (common random
-numbers) and a resumed run flies nothing twice.
+:class:`~sbo.landing.dispersed.DispersedFlight` (configuration ``robust_member``) is one member
+flight (inputs: the 13 i-loads and the draw index): ALIP plans the i-loads with the designer's
+nominal knowledge (as :class:`~sbo.landing.LandingProblem` and the Monte Carlo driver do), then
+the twin flies that reference through draw ``dispersions.draw(seed, index)``
+(:func:`twin.dispersions.flight_inputs`). The same ``(seed, index)`` gives the same flight in any
+process, so every query sees the same N days (common random numbers) and a resumed run flies
+nothing twice.
 
 :class:`RobustLandingProblem` is the expanded problem the loop optimises (:mod:`sbo.evaluators.expansion`):
 its query's outcome is :func:`sbo.problems.robust.aggregate` of the member flights, scored with the
@@ -16,7 +17,6 @@ flights serially (same result, no per-flight storage).
 
 from __future__ import annotations
 
-import time
 import tomllib
 from pathlib import Path
 from typing import Any
@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 
 from sbo.config import ConfigError
+from sbo.landing.dispersed import DispersedFlight
 from sbo.landing.problem import LandingProblem, build_landing_problem
 from sbo.landing.spec import (
     LANDING_FAILURE_STATUSES,
@@ -36,82 +37,10 @@ from sbo.problems.protocol import Outcome
 from sbo.problems.robust import RobustConfig, aggregate, robust_objective, robust_output_names
 
 __all__ = [
-    "DispersedFlight",
     "RobustLandingProblem",
     "build_robust_landing_problem",
     "load_dispersions",
 ]
-
-
-class DispersedFlight:
-    """One dispersed flight of some i-loads: ``(i-loads..., draw index) -> touchdown``.
-
-    Parameters
-    ----------
-    base : LandingProblem
-        The still-air problem (its vehicle is the vehicle before dispersions; it plans).
-    dispersions : twin.Dispersions
-        The dispersion set.
-    seed : int
-        Seed of the draws.
-    n : int
-        Number of draws (the box of the index is [0, n - 1]).
-    """
-
-    problem_id = "landing-dispersed-flight"
-    output_names = LANDING_OUTPUTS
-    failure_statuses = LANDING_FAILURE_STATUSES
-
-    def __init__(self, base: LandingProblem, dispersions: Any, seed: int, n: int) -> None:
-        self.base = base
-        self.dispersions = dispersions
-        self.seed = int(seed)
-        self.n = int(n)
-        self.input_names = (*base.input_names, "draw_index")
-        self.bounds = np.vstack([base.bounds, [[0.0, float(max(self.n - 1, 0))]]])
-        self._last: tuple[tuple[float, ...], Any] | None = None  # the last plan (per process)
-
-    def __getstate__(self) -> dict[str, Any]:
-        return {"base": self.base, "d": self.dispersions, "seed": self.seed, "n": self.n}
-
-    def __setstate__(self, state: dict[str, Any]) -> None:
-        self.__init__(state["base"], state["d"], state["seed"], state["n"])
-
-    def _plan(self, iloads: np.ndarray) -> Any:
-        """ALIP's reference (or the ``InfeasibleILoads`` it raised), reused for the same i-loads."""
-        key = tuple(float(v) for v in iloads)
-        if self._last is None or self._last[0] != key:
-            from alip import InfeasibleILoads
-
-            try:
-                self._last = (key, self.base.plan(iloads))
-            except InfeasibleILoads as exc:
-                self._last = (key, exc)
-        return self._last[1]
-
-    def evaluate(self, x: np.ndarray) -> Outcome:
-        """Plan the i-loads ``x[:-1]`` and fly draw ``x[-1]``; never raises."""
-        t0 = time.perf_counter()
-        x = np.asarray(x, dtype=float)
-        try:
-            import twin
-            from twin.dispersions import flight_inputs
-
-            reference = self._plan(x[:-1])
-            if isinstance(reference, Exception):
-                return Outcome.failure("infeasible", str(reference), time.perf_counter() - t0)
-            draw = self.dispersions.draw(self.seed, int(round(float(x[-1]))))
-            vehicle = self.base.vehicle if self.base.vehicle is not None else twin.Vehicle()
-            flown, disturbances = flight_inputs(draw, vehicle, float(reference.touchdown.time_s))
-            td = twin.fly(reference, vehicle=flown, disturbances=disturbances)
-        except Exception as exc:  # noqa: BLE001 - every failure becomes a stored outcome
-            return Outcome.failure(
-                "error", f"{type(exc).__name__}: {exc}", time.perf_counter() - t0
-            )
-        return self.base.outcome(td, time.perf_counter() - t0)
-
-    def __repr__(self) -> str:
-        return f"DispersedFlight(base={self.base!r}, seed={self.seed}, n={self.n})"
 
 
 class RobustLandingProblem:
@@ -141,7 +70,7 @@ class RobustLandingProblem:
         self.n_members = config.n
         self.flight_objective = landing_objective()
         self.flight_tolerances = tuple(LANDING_TOLERANCES[n] for n in LANDING_OUTPUTS)
-        self._flight = DispersedFlight(base, dispersions, config.seed, config.n)
+        self._flight = DispersedFlight.robust_member(base, dispersions, config.seed, config.n)
 
     def default_objective(self) -> Objective:
         """Loss = the robust loss (auxiliary outputs weigh 0)."""

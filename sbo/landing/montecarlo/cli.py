@@ -113,7 +113,7 @@ def main(argv: list[str] | None = None) -> int:
     from alip import InfeasibleILoads, solve
     from alip.errors import ILoadsError
     from sbo.evaluators import EvaluatorError, make_evaluator
-    from sbo.landing.montecarlo.problem import DispersedLanding
+    from sbo.landing.montecarlo.run import flight_problem
     from sbo.store.errors import StoreError
     from twin.dispersions import DispersionsError
 
@@ -124,9 +124,7 @@ def main(argv: list[str] | None = None) -> int:
             reference = solve(config.iloads)
         except InfeasibleILoads as exc:
             raise ValueError(f"--iloads: ALIP cannot plan these i-loads: {exc}") from None
-        problem = DispersedLanding(
-            reference, config.vehicle, config.dispersions, config.seed, config.n, config.runway
-        )
+        problem = flight_problem(config, reference)
         out.mkdir(parents=True, exist_ok=True)
         evaluator = make_evaluator(args.workers, args.dask, args.timeout)
         try:

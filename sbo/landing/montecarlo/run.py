@@ -2,8 +2,9 @@
 
 Every flight is committed to the SQLite store (:class:`sbo.store.store.Store`, the optimiser's store)
 as it finishes (:func:`sbo.evaluators.tasks.run_missing`), under the key ``mc/<index>``, with its
-draw as the input vector; ``--resume`` flies only the indices not yet stored, so a killed run
-loses at most the flights in progress and repeats none. The store's fingerprint covers the i-loads, the vehicle, the dispersion set,
+draw as the input vector (:meth:`sbo.landing.dispersed.DispersedFlight.montecarlo`); ``--resume``
+flies only the indices not yet stored, so a killed run loses at most the flights in progress
+and repeats none. The store's fingerprint covers the i-loads, the vehicle, the dispersion set,
 the seed, the runway and the simulation version, so a resume with anything else is refused.
 """
 
@@ -17,7 +18,7 @@ from typing import Any
 
 from sbo.evaluators import Evaluator, Task
 from sbo.evaluators.tasks import fixed_record, run_missing
-from sbo.landing.montecarlo.problem import DRAW_NAMES, DispersedLanding
+from sbo.landing.dispersed import DispersedFlight, draw_names
 from sbo.landing.montecarlo.summary import OUTPUTS, Flight, Limits, summarize
 from sbo.store.fingerprint import fingerprint_of
 from sbo.store.keys import MONTECARLO_PREFIX, montecarlo_key
@@ -29,6 +30,7 @@ from twin.vehicle import Vehicle
 from twin.version import simulation_version
 
 __all__ = [
+    "DRAW_NAMES",
     "MonteCarloConfig",
     "RUN_ID",
     "flight_key",
@@ -41,6 +43,8 @@ __all__ = [
 RUN_ID = "montecarlo"
 #: Source tag of the stored flights (:data:`sbo.store.keys.SOURCES`).
 SOURCE = "montecarlo"
+#: Names of the drawn values, in input-vector order after ``index``.
+DRAW_NAMES: tuple[str, ...] = draw_names()
 
 
 def flight_key(index: int) -> str:
@@ -84,7 +88,7 @@ class MonteCarloConfig:
         if not isinstance(self.seed, int) or isinstance(self.seed, bool) or self.seed < 0:
             raise ValueError(f"seed={self.seed!r} must be an integer >= 0")
 
-    def fingerprint(self, problem: DispersedLanding) -> dict[str, Any]:
+    def fingerprint(self, problem: DispersedFlight) -> dict[str, Any]:
         """What must match for ``--resume`` (``n`` may grow: more flights of the same draws)."""
         return fingerprint_of(
             problem,
@@ -97,8 +101,9 @@ class MonteCarloConfig:
         )
 
 
-def _problem(config: MonteCarloConfig, reference: Any) -> DispersedLanding:
-    return DispersedLanding(
+def flight_problem(config: MonteCarloConfig, reference: Any) -> DispersedFlight:
+    """The problem of one flight of the run: :meth:`DispersedFlight.montecarlo` of ``reference``."""
+    return DispersedFlight.montecarlo(
         reference, config.vehicle, config.dispersions, config.seed, config.n, config.runway
     )
 
@@ -134,7 +139,7 @@ def run_montecarlo(
     on_flight : callable, optional
         Called after each flight is stored (progress).
     """
-    problem = _problem(config, reference)
+    problem = flight_problem(config, reference)
     done = {r.key for r in store.records()}
     tasks = (Task(flight_key(i), problem.vector(i)) for i in range(config.n))
     record_of = fixed_record(store.run_id, SOURCE, config.seed)

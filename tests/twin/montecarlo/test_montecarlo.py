@@ -18,8 +18,8 @@ from hypothesis import strategies as st
 import alip
 import twin
 from sbo.evaluators import SerialEvaluator
+from sbo.landing.dispersed import DispersedFlight
 from sbo.landing.montecarlo.cli import main
-from sbo.landing.montecarlo.problem import DispersedLanding
 from sbo.landing.montecarlo.run import RUN_ID, MonteCarloConfig, run_montecarlo
 from sbo.landing.montecarlo.summary import OUTPUTS
 from sbo.store.store import MEMORY, Store
@@ -31,7 +31,9 @@ ROOT = Path(__file__).resolve().parents[3]
 def test_no_dispersion_monte_carlo_equals_twin_fly():
     ref = alip.solve(alip.ILoads.nominal())
     config = MonteCarloConfig(iloads=alip.ILoads.nominal(), dispersions=Dispersions.none(), n=2)
-    problem = DispersedLanding(ref, config.vehicle, config.dispersions, 0, 2, config.runway)
+    problem = DispersedFlight.montecarlo(
+        ref, config.vehicle, config.dispersions, 0, 2, config.runway
+    )
     with Store(MEMORY, run_id=RUN_ID, fingerprint=config.fingerprint(problem)) as store:
         flights = run_montecarlo(config, ref, store, SerialEvaluator())
     td = twin.fly(ref)

@@ -1,0 +1,132 @@
+"""The one dispersed-flight problem (:mod:`sbo.landing.dispersed`) in its two configurations:
+identities pinned to what stores hold, pickling, argument checks, the plan cache, and a light
+import."""
+
+from __future__ import annotations
+
+import hashlib
+import pickle
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from sbo.landing import LANDING_FAILURE_STATUSES, LANDING_OUTPUTS, LandingProblem
+from sbo.landing.dispersed import (
+    MAX_INDEX,
+    MONTECARLO,
+    ROBUST_MEMBER,
+    DispersedFlight,
+    draw_names,
+)
+from sbo.store.fingerprint import canonical_json, fingerprint_of
+
+alip = pytest.importorskip("alip")
+twin = pytest.importorskip("twin")
+from twin.dispersions import Dispersions  # noqa: E402
+from twin.runway import Runway  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+@pytest.fixture(scope="module")
+def member():
+    return DispersedFlight.robust_member(LandingProblem(), Dispersions.default("light"), 3, 5)
+
+
+@pytest.fixture(scope="module")
+def montecarlo():
+    ref = alip.solve(alip.ILoads.nominal())
+    d = Dispersions.default("moderate")
+    return DispersedFlight.montecarlo(ref, twin.Vehicle(), d, 7, 10, Runway())
+
+
+def _fingerprint_hash(problem) -> str:
+    return hashlib.sha256(canonical_json(fingerprint_of(problem), "fp").encode()).hexdigest()[:16]
+
+
+def test_the_robust_member_keeps_its_identity(member):
+    assert member.problem_id == ROBUST_MEMBER == "landing-dispersed-flight"
+    assert member.input_names == (*alip.ILoads.names(), "draw_index")
+    assert member.bounds[-1].tolist() == [0.0, 4.0]
+    assert member.output_names == LANDING_OUTPUTS
+    assert member.failure_statuses == LANDING_FAILURE_STATUSES
+    # the fingerprint of the class it replaces (sbo.landing.robust.DispersedFlight at 49e1127)
+    assert _fingerprint_hash(member) == "626af7fe7881ec6c"
+
+
+def test_the_montecarlo_flight_keeps_its_identity(montecarlo):
+    from sbo.landing.montecarlo.summary import OUTPUTS
+
+    assert montecarlo.problem_id == MONTECARLO == "twin-montecarlo"
+    assert montecarlo.input_names == ("index", *draw_names())
+    assert montecarlo.bounds[0].tolist() == [0.0, float(MAX_INDEX)]
+    assert montecarlo.output_names == OUTPUTS
+    assert montecarlo.failure_statuses == (
+        *("no_touchdown", "crashed", "undershoot", "overrun", "off_side"),
+        *("undershoot", "overrun", "off_side"),
+    )
+    # the fingerprint of the class it replaces (sbo.landing.montecarlo DispersedLanding at 49e1127)
+    assert _fingerprint_hash(montecarlo) == "f389ef71456c1d8c"
+    v = montecarlo.vector(3)
+    assert v[0] == 3.0 and len(v) == len(montecarlo.input_names)
+    draw = montecarlo.dispersions.draw(7, 3)
+    assert v[1:] == tuple(float(draw.values[k]) for k in draw_names())
+
+
+def test_pickling_keeps_the_configuration(member, montecarlo):
+    for problem in (member, montecarlo):
+        back = pickle.loads(pickle.dumps(problem))
+        assert back.problem_id == problem.problem_id and repr(back) == repr(problem)
+        assert back.input_names == problem.input_names
+        assert np.array_equal(back.bounds, problem.bounds)
+        assert back.failure_statuses == problem.failure_statuses
+    assert pickle.loads(pickle.dumps(montecarlo)).vector(4) == montecarlo.vector(4)
+
+
+def test_arguments_of_the_other_configuration_are_refused(montecarlo):
+    d = Dispersions.none()
+    with pytest.raises(ValueError, match="expected"):
+        DispersedFlight("landing", d, 0, 1, base=LandingProblem())
+    with pytest.raises(ValueError, match="give base only"):
+        DispersedFlight(ROBUST_MEMBER, d, 0, 1, base=LandingProblem(), runway=Runway())
+    with pytest.raises(ValueError, match="give reference, vehicle and runway"):
+        DispersedFlight(MONTECARLO, d, 0, 1, reference=montecarlo.reference)
+    with pytest.raises(TypeError, match="vector"):
+        DispersedFlight.robust_member(LandingProblem(), d, 0, 1).vector(0)
+
+
+class _Infeasible:
+    """A still-air problem whose i-loads ALIP cannot plan (counts the plans)."""
+
+    input_names = ("a",)
+    bounds = np.array([[0.0, 1.0]])
+    vehicle = None
+
+    def __init__(self):
+        self.plans = 0
+
+    def plan(self, x):
+        self.plans += 1
+        raise alip.InfeasibleILoads("no_junction", "no junction")
+
+
+def test_an_infeasible_plan_is_an_outcome_and_planned_once_per_iloads():
+    base = _Infeasible()
+    flight = DispersedFlight.robust_member(base, Dispersions.none(), 0, 3)
+    outs = [flight.evaluate(np.array([0.5, float(j)])) for j in range(3)]
+    assert [o.status for o in outs] == ["infeasible"] * 3
+    assert outs[0].reason == "no_junction: no junction"
+    assert base.plans == 1  # the same i-loads reuse the plan
+    flight.evaluate(np.array([0.25, 0.0]))
+    assert base.plans == 2
+
+
+def test_importing_the_landing_application_loads_no_twin():
+    code = "import sys, sbo.landing, sbo.landing.dispersed; print('twin' in sys.modules)"
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=ROOT
+    )
+    assert out.stdout.strip() == "False"
