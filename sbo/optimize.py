@@ -144,12 +144,13 @@ def _open_store(plan: RunPlan, fingerprint: dict):
     return store
 
 
-def _expanding(plan: RunPlan, evaluator: Any, fingerprint: dict, store: Any) -> Any:
+def _expanding(plan: RunPlan, problem: Any, evaluator: Any, fingerprint: dict, store: Any) -> Any:
     """``evaluator`` wrapped to fly and store the N member flights of every robust query."""
     from sbo.evaluators.expansion import ExpandingEvaluator, open_member_store
 
     try:
         members = open_member_store(
+            problem,
             plan.store_path,
             plan.run.run_id,
             fingerprint,
@@ -212,7 +213,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             fingerprint = _fingerprint(problem, objective, plan)
             store = _open_store(plan, fingerprint)
             if plan.robust is not None:  # each query's N flights, stored as a second run
-                evaluator = _expanding(plan, evaluator, fingerprint, store)
+                evaluator = _expanding(plan, problem, evaluator, fingerprint, store)
         except BaseException:
             evaluator.close()
             raise

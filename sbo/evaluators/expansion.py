@@ -1,13 +1,15 @@
 """Queries made of many member evaluations: :class:`ExpandingEvaluator`.
 
-A robust query flies one input vector through N dispersion draws. The loop does not need to know:
+A robust query evaluates one input vector N times (e.g. the landing application's robust problem
+flies it through N dispersed days: :mod:`sbo.landing.robust`). The loop does not need to know:
 it asks for one task per query, as always, and tells one outcome. An :class:`ExpandingEvaluator`
 sits between the loop and any other evaluator (serial, processes, Dask):
 
 1. a task of an *expanded problem* (one with ``n_members``, ``member_problem()``,
-   ``member_inputs(x, j)`` and ``aggregate(outcomes)``) becomes N member tasks, keyed
-   :func:`sbo.store.keys.draw_key` (``"iter/000005/draw/000003"``), whose inputs are ``member_inputs``
-   (e.g. the i-loads and the draw index);
+   ``member_inputs(x, j)`` and ``aggregate(outcomes)``; optionally ``member_run_suffix``, what
+   its members are called, which names their run: :func:`member_run_id`) becomes N member tasks,
+   keyed :func:`sbo.store.keys.draw_key` (``"iter/000005/draw/000003"``), whose inputs are
+   ``member_inputs`` (e.g. the query's inputs and the member index);
 2. every member task of the batch runs on the inner evaluator, all at once, so the members of a
    query (and the queries of an initial design) run in parallel;
 3. each finished member is stored at once in the *member store* (a second run of the same store
@@ -33,12 +35,29 @@ from sbo.store.keys import draw_key, is_loop_key, iteration_of, source_of
 from sbo.store.records import EvaluationRecord
 from sbo.store.store import Store
 
-__all__ = ["ExpandingEvaluator", "is_expanded", "member_run_id"]
+__all__ = [
+    "DEFAULT_MEMBER_RUN_SUFFIX",
+    "ExpandingEvaluator",
+    "is_expanded",
+    "member_run_id",
+    "member_run_suffix",
+    "open_member_store",
+]
+
+#: ``member_run_suffix`` of an expanded problem that names none.
+DEFAULT_MEMBER_RUN_SUFFIX = "evaluations"
 
 
-def member_run_id(run_id: str) -> str:
-    """Run id of the member evaluations of run ``run_id`` (in the same store file)."""
-    return f"{run_id}/flights"
+def member_run_suffix(problem: Any) -> str:
+    """What the members of the expanded ``problem`` are called: its ``member_run_suffix``
+    (e.g. ``"flights"``), else :data:`DEFAULT_MEMBER_RUN_SUFFIX`."""
+    return str(getattr(problem, "member_run_suffix", DEFAULT_MEMBER_RUN_SUFFIX))
+
+
+def member_run_id(run_id: str, problem: Any) -> str:
+    """Run id of the member evaluations of run ``run_id`` of the expanded ``problem``, in the same
+    store file: ``<run_id>/<suffix>`` (:func:`member_run_suffix`)."""
+    return f"{run_id}/{member_run_suffix(problem)}"
 
 
 def is_expanded(problem: Any) -> bool:
@@ -137,9 +156,10 @@ class ExpandingEvaluator:
 
 
 def open_member_store(
-    path: Any, run_id: str, fingerprint: dict, *, resume: bool, overwrite: bool
+    problem: Any, path: Any, run_id: str, fingerprint: dict, *, resume: bool, overwrite: bool
 ) -> Store:
-    """The member store of run ``run_id``: run :func:`member_run_id` of the same store file.
+    """The member store of run ``run_id`` of the expanded ``problem``: run :func:`member_run_id`
+    of the same store file.
 
     Its fingerprint is the run's plus ``members_of``. Without ``resume`` it must be empty (as
     the run itself), unless ``overwrite`` clears it.
@@ -147,7 +167,7 @@ def open_member_store(
     Raises
     ------
     ConfigError
-        The member run cannot be opened, or holds flights of a run started without ``--resume``.
+        The member run cannot be opened, or holds members of a run started without ``--resume``.
     """
     from sbo.config import ConfigError
     from sbo.store.store import StoreError
@@ -155,7 +175,7 @@ def open_member_store(
     try:
         store = Store(
             path,
-            run_id=member_run_id(run_id),
+            run_id=member_run_id(run_id, problem),
             fingerprint={**fingerprint, "members_of": run_id},
             overwrite=overwrite,
         )
@@ -165,7 +185,7 @@ def open_member_store(
         n = len(store)
         store.close()
         raise ConfigError(
-            f"store {path} already holds {n} member flights of run {run_id!r}; pass --resume "
-            "to continue it or --overwrite to start over"
+            f"store {path} already holds {n} member {member_run_suffix(problem)} of run "
+            f"{run_id!r}; pass --resume to continue it or --overwrite to start over"
         )
     return store

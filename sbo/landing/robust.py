@@ -6,7 +6,8 @@ nominal knowledge (as :class:`~sbo.landing.LandingProblem` and the Monte Carlo d
 the twin flies that reference through draw ``dispersions.draw(seed, index)``
 (:func:`twin.dispersions.flight_inputs`). The same ``(seed, index)`` gives the same flight in any
 process, so every query sees the same N days (common random numbers) and a resumed run flies
-nothing twice.
+nothing twice. The member flights are stored in the run ``<run_id>/flights``
+(:attr:`RobustLandingProblem.member_run_suffix`).
 
 :class:`RobustLandingProblem` is the expanded problem the loop optimises (:mod:`sbo.evaluators.expansion`):
 its query's outcome is :func:`sbo.problems.robust.aggregate` of the member flights, scored with the
@@ -58,6 +59,8 @@ class RobustLandingProblem:
 
     problem_id = "landing-robust"
     failure_statuses = LANDING_FAILURE_STATUSES
+    #: its member run is ``<run_id>/flights`` (:func:`sbo.evaluators.expansion.member_run_id`)
+    member_run_suffix = "flights"
 
     def __init__(self, base: LandingProblem, dispersions: Any, config: RobustConfig) -> None:
         self.base = base

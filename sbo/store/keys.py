@@ -11,13 +11,15 @@ key                             source         what
 ``"baseline/<method>/000003"``  ``baseline``   query 3 of baseline ``<method>``
 ``"ensemble/q4/000009"``        ``surrogate``  query 9 of the ensemble method with batch q = 4
                                                (iteration 9 // 4 = 2; :func:`ensemble_key`)
-``"mc/000042"``                 ``montecarlo`` flight 42 of a Monte Carlo run (sbo.landing.montecarlo)
-``"iter/000005/draw/000003"``   its query's    dispersed flight 3 of robust query ``iter/000005``
-                                               (kept in the run's flight run, :mod:`sbo.evaluators.expansion`)
+``"iter/000005/draw/000003"``   its query's    member 3 of robust query ``iter/000005`` (kept in the
+                                               run's member run, :mod:`sbo.evaluators.expansion`)
 ==============================  =============  ================================================
 
 The ensemble method (:mod:`sbo.methods.ensemble`) puts the batch size into its prefix, so runs
 with different batch sizes can share one store's initial data without mixing their queries.
+
+A run that is not an optimisation names its keys itself, in a run of its own (e.g. the landing
+application's Monte Carlo: :func:`sbo.landing.montecarlo.run.flight_key`, source ``montecarlo``).
 
 The loop owns the first three kinds (:func:`is_loop_key`); the nominal and the initial design are
 its *initial data* (:func:`is_initial_data`), shared by every baseline. Indices are zero-padded to
@@ -51,15 +53,16 @@ __all__ = [
     "iteration_key",
     "iteration_of",
     "kind_of",
-    "MONTECARLO_PREFIX",
     "DRAW_INFIX",
     "draw_key",
-    "montecarlo_key",
     "proposal_meta_key",
     "source_of",
 ]
 
-#: Where an evaluation came from (:attr:`sbo.store.records.EvaluationRecord.source`).
+#: Where an evaluation came from (:attr:`sbo.store.records.EvaluationRecord.source`):
+#: the loop's initial design, its queries, a baseline's queries (and the nominal), and the
+#: evaluations of a sampling run outside the optimisers (``montecarlo``; the landing
+#: application's Monte Carlo flights carry it: stored records keep it, so records validate it).
 SOURCES: tuple[str, ...] = ("initial", "surrogate", "baseline", "montecarlo")
 
 #: Key of the nominal input.
@@ -72,8 +75,6 @@ ITERATION_PREFIX = "iter/"
 BASELINE_PREFIX = "baseline/"
 #: Key prefix of the ensemble method's queries (then ``q<batch>/``).
 ENSEMBLE_PREFIX = "ensemble/"
-#: Key prefix of the flights of a Monte Carlo run (a run of its own, not the loop's).
-MONTECARLO_PREFIX = "mc/"
 
 Kind = Literal["nominal", "initial", "iteration", "baseline", "ensemble"]
 
@@ -97,17 +98,12 @@ def initial_index(key: str) -> int | None:
     return int(suffix) if key.startswith(INITIAL_PREFIX) and suffix.isdigit() else None
 
 
-def montecarlo_key(i: int) -> str:
-    """Key of flight ``i`` of a Monte Carlo run."""
-    return f"{MONTECARLO_PREFIX}{i:06d}"
-
-
-#: Between a robust query's key and the index of one of its dispersed flights.
+#: Between a robust query's key and the index of one of its members (draws).
 DRAW_INFIX = "/draw/"
 
 
 def draw_key(parent: str, j: int) -> str:
-    """Key of dispersed flight ``j`` of the robust query ``parent`` (e.g. ``iter/000005``)."""
+    """Key of member ``j`` of the robust query ``parent`` (e.g. ``iter/000005``)."""
     return f"{parent}{DRAW_INFIX}{j:06d}"
 
 

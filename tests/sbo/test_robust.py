@@ -233,7 +233,7 @@ def _tasks():
 def test_expansion_flies_the_same_draws_for_every_query_and_stores_each():
     problem = Expanded()
     assert is_expanded(problem)
-    store = Store(MEMORY, run_id=member_run_id("default"))
+    store = Store(MEMORY, run_id=member_run_id("default", problem))
     ev = ExpandingEvaluator(SerialEvaluator(), store)
     results = dict((t.key, out) for t, out in ev.run(problem, _tasks()))
     assert sorted(results) == sorted(t.key for t in _tasks())
@@ -277,6 +277,23 @@ def test_expansion_resume_repeats_none_and_loses_none(tmp_path):
     again = dict((t.key, out.y) for t, out in ev2.run(problem, _tasks()))
     assert again == ref and problem.member.calls == []
     ev.close()
+
+
+def test_the_member_run_is_named_by_the_expanded_problem(tmp_path):
+    from sbo.config import ConfigError
+    from sbo.evaluators.expansion import open_member_store
+
+    assert member_run_id("default", Expanded()) == "default/evaluations"  # names none
+    named = Expanded()
+    named.member_run_suffix = "days"
+    assert member_run_id("run", named) == "run/days"
+    path = tmp_path / "s.sqlite"
+    with open_member_store(named, path, "run", {"a": 1}, resume=False, overwrite=False) as store:
+        assert store.run_id == "run/days"
+        ev = ExpandingEvaluator(SerialEvaluator(), store, own_store=False)
+        list(ev.run(named, _tasks()[:1]))
+    with pytest.raises(ConfigError, match="already holds 5 member days of run 'run'"):
+        open_member_store(named, path, "run", {"a": 1}, resume=False, overwrite=False)
 
 
 def test_plain_problems_pass_through():

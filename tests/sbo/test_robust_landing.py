@@ -69,6 +69,13 @@ def test_every_query_flies_the_same_draws(base, monkeypatch):
     assert len({d.seed for _, d in first}) == 3  # three different days
 
 
+def test_the_flights_are_stored_in_the_run_flights(base):
+    from sbo.evaluators.expansion import member_run_id
+
+    robust = RobustLandingProblem(base, Dispersions.none(), RobustConfig(n=2))
+    assert member_run_id("default", robust) == "default/flights"  # the stores' run id
+
+
 def _count(path: Path, where: str) -> int:
     try:
         con = sqlite3.connect(f"file:{path}?mode=ro", uri=True)

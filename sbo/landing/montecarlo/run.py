@@ -1,11 +1,12 @@
 """The Monte Carlo driver: plan once, fly N dispersed draws on an evaluator, store every flight.
 
 Every flight is committed to the SQLite store (:class:`sbo.store.store.Store`, the optimiser's store)
-as it finishes (:func:`sbo.evaluators.tasks.run_missing`), under the key ``mc/<index>``, with its
-draw as the input vector (:meth:`sbo.landing.dispersed.DispersedFlight.montecarlo`); ``--resume``
-flies only the indices not yet stored, so a killed run loses at most the flights in progress
-and repeats none. The store's fingerprint covers the i-loads, the vehicle, the dispersion set,
-the seed, the runway and the simulation version, so a resume with anything else is refused.
+as it finishes (:func:`sbo.evaluators.tasks.run_missing`), under the key ``mc/<index>``
+(:func:`flight_key`; the run :data:`RUN_ID`, source :data:`SOURCE`), with its draw as the input
+vector (:meth:`sbo.landing.dispersed.DispersedFlight.montecarlo`); ``--resume`` flies only the
+indices not yet stored, so a killed run loses at most the flights in progress and repeats none.
+The store's fingerprint covers the i-loads, the vehicle, the dispersion set, the seed, the
+runway and the simulation version, so a resume with anything else is refused.
 """
 
 from __future__ import annotations
@@ -21,7 +22,6 @@ from sbo.evaluators.tasks import fixed_record, run_missing
 from sbo.landing.dispersed import DispersedFlight, draw_names
 from sbo.landing.montecarlo.summary import OUTPUTS, Flight, Limits, summarize
 from sbo.store.fingerprint import fingerprint_of
-from sbo.store.keys import MONTECARLO_PREFIX, montecarlo_key
 from sbo.store.records import EvaluationRecord
 from sbo.store.store import Store
 from twin.dispersions import Dispersions
@@ -31,8 +31,10 @@ from twin.version import simulation_version
 
 __all__ = [
     "DRAW_NAMES",
+    "MONTECARLO_PREFIX",
     "MonteCarloConfig",
     "RUN_ID",
+    "SOURCE",
     "flight_key",
     "flight_of",
     "load_flights",
@@ -41,15 +43,18 @@ __all__ = [
 
 #: Run id of a Monte Carlo run inside its store.
 RUN_ID = "montecarlo"
-#: Source tag of the stored flights (:data:`sbo.store.keys.SOURCES`).
+#: Source tag of the stored flights (one of :data:`sbo.store.keys.SOURCES`).
 SOURCE = "montecarlo"
+#: Key prefix of the flights of a Monte Carlo run (a run of its own, not the loop's).
+MONTECARLO_PREFIX = "mc/"
 #: Names of the drawn values, in input-vector order after ``index``.
 DRAW_NAMES: tuple[str, ...] = draw_names()
 
 
 def flight_key(index: int) -> str:
-    """Store key of flight ``index`` (:func:`sbo.store.keys.montecarlo_key`)."""
-    return montecarlo_key(index)
+    """Store key of flight ``index``: ``mc/<index>``, zero-padded to six digits (key order is
+    index order)."""
+    return f"{MONTECARLO_PREFIX}{index:06d}"
 
 
 @dataclass(frozen=True)
