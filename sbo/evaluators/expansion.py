@@ -1,17 +1,20 @@
 """Queries made of many member evaluations: :class:`ExpandingEvaluator`.
 
-A robust query flies one input vector through N dispersion draws. The loop does not need to know:
+A robust query evaluates one input vector N times (e.g. the landing application's robust problem
+flies it through N dispersed days: :mod:`sbo.landing.robust`). The loop does not need to know:
 it asks for one task per query, as always, and tells one outcome. An :class:`ExpandingEvaluator`
 sits between the loop and any other evaluator (serial, processes, Dask):
 
 1. a task of an *expanded problem* (one with ``n_members``, ``member_problem()``,
-   ``member_inputs(x, j)`` and ``aggregate(outcomes)``) becomes N member tasks, keyed
-   :func:`sbo.store.keys.draw_key` (``"iter/000005/draw/000003"``), whose inputs are ``member_inputs``
-   (e.g. the i-loads and the draw index);
+   ``member_inputs(x, j)`` and ``aggregate(outcomes)``; optionally ``member_run_suffix``, what
+   its members are called, which names their run: :func:`member_run_id`) becomes N member tasks,
+   keyed :func:`sbo.store.keys.draw_key` (``"iter/000005/draw/000003"``), whose inputs are
+   ``member_inputs`` (e.g. the query's inputs and the member index);
 2. every member task of the batch runs on the inner evaluator, all at once, so the members of a
    query (and the queries of an initial design) run in parallel;
 3. each finished member is stored at once in the *member store* (a second run of the same store
-   file, see :func:`member_run_id`), so a ``kill -9`` loses at most the flights in progress;
+   file, see :func:`member_run_id`; :func:`sbo.evaluators.tasks.run_missing`), so a ``kill -9``
+   loses at most the members in progress;
 4. once all N members of a query are stored, the query's outcome is ``aggregate`` of their
    outcomes in member order, yielded to the loop, which stores it as the query's record.
 
@@ -26,17 +29,35 @@ from collections.abc import Iterator, Sequence
 from typing import Any
 
 from sbo.evaluators.base import Task
+from sbo.evaluators.tasks import run_missing
 from sbo.problems.protocol import Outcome, Problem
 from sbo.store.keys import draw_key, is_loop_key, iteration_of, source_of
 from sbo.store.records import EvaluationRecord
 from sbo.store.store import Store
 
-__all__ = ["ExpandingEvaluator", "is_expanded", "member_run_id"]
+__all__ = [
+    "DEFAULT_MEMBER_RUN_SUFFIX",
+    "ExpandingEvaluator",
+    "is_expanded",
+    "member_run_id",
+    "member_run_suffix",
+    "open_member_store",
+]
+
+#: ``member_run_suffix`` of an expanded problem that names none.
+DEFAULT_MEMBER_RUN_SUFFIX = "evaluations"
 
 
-def member_run_id(run_id: str) -> str:
-    """Run id of the member evaluations of run ``run_id`` (in the same store file)."""
-    return f"{run_id}/flights"
+def member_run_suffix(problem: Any) -> str:
+    """What the members of the expanded ``problem`` are called: its ``member_run_suffix``
+    (e.g. ``"flights"``), else :data:`DEFAULT_MEMBER_RUN_SUFFIX`."""
+    return str(getattr(problem, "member_run_suffix", DEFAULT_MEMBER_RUN_SUFFIX))
+
+
+def member_run_id(run_id: str, problem: Any) -> str:
+    """Run id of the member evaluations of run ``run_id`` of the expanded ``problem``, in the same
+    store file: ``<run_id>/<suffix>`` (:func:`member_run_suffix`)."""
+    return f"{run_id}/{member_run_suffix(problem)}"
 
 
 def is_expanded(problem: Any) -> bool:
@@ -100,10 +121,17 @@ class ExpandingEvaluator:
                 yield t, self._aggregate(problem, keys[t.key])
         if not todo:
             return
-        for member, out in self.inner.run(problem.member_problem(), todo):
+
+        def record_of(member: Task, out: Outcome) -> EvaluationRecord:
             parent = parent_of[member.key]
-            rec = _member_record(self.store, member.key, parent, member.x, out, self.seed)
-            self._members[member.key] = self.store.add(rec)
+            return _member_record(self.store, member.key, parent, member.x, out, self.seed)
+
+        stored = run_missing(
+            self.inner, problem.member_problem(), todo, record_of, store=self.store
+        )
+        for member, rec in stored:
+            parent = parent_of[member.key]
+            self._members[member.key] = rec
             self.n_run += 1
             missing[parent] -= 1
             if missing[parent] == 0:
@@ -128,9 +156,10 @@ class ExpandingEvaluator:
 
 
 def open_member_store(
-    path: Any, run_id: str, fingerprint: dict, *, resume: bool, overwrite: bool
+    problem: Any, path: Any, run_id: str, fingerprint: dict, *, resume: bool, overwrite: bool
 ) -> Store:
-    """The member store of run ``run_id``: run :func:`member_run_id` of the same store file.
+    """The member store of run ``run_id`` of the expanded ``problem``: run :func:`member_run_id`
+    of the same store file.
 
     Its fingerprint is the run's plus ``members_of``. Without ``resume`` it must be empty (as
     the run itself), unless ``overwrite`` clears it.
@@ -138,7 +167,7 @@ def open_member_store(
     Raises
     ------
     ConfigError
-        The member run cannot be opened, or holds flights of a run started without ``--resume``.
+        The member run cannot be opened, or holds members of a run started without ``--resume``.
     """
     from sbo.config import ConfigError
     from sbo.store.store import StoreError
@@ -146,7 +175,7 @@ def open_member_store(
     try:
         store = Store(
             path,
-            run_id=member_run_id(run_id),
+            run_id=member_run_id(run_id, problem),
             fingerprint={**fingerprint, "members_of": run_id},
             overwrite=overwrite,
         )
@@ -156,7 +185,7 @@ def open_member_store(
         n = len(store)
         store.close()
         raise ConfigError(
-            f"store {path} already holds {n} member flights of run {run_id!r}; pass --resume "
-            "to continue it or --overwrite to start over"
+            f"store {path} already holds {n} member {member_run_suffix(problem)} of run "
+            f"{run_id!r}; pass --resume to continue it or --overwrite to start over"
         )
     return store

@@ -1,10 +1,12 @@
 """The Monte Carlo driver: plan once, fly N dispersed draws on an evaluator, store every flight.
 
 Every flight is committed to the SQLite store (:class:`sbo.store.store.Store`, the optimiser's store)
-as it finishes, under the key ``mc/<index>``, with its draw as the input vector; ``--resume``
-flies only the indices not yet stored, so a killed run loses at most the flights in progress
-and repeats none. The store's fingerprint covers the i-loads, the vehicle, the dispersion set,
-the seed, the runway and the simulation version, so a resume with anything else is refused.
+as it finishes (:func:`sbo.evaluators.tasks.run_missing`), under the key ``mc/<index>``
+(:func:`flight_key`; the run :data:`RUN_ID`, source :data:`SOURCE`), with its draw as the input
+vector (:meth:`sbo.landing.dispersed.DispersedFlight.montecarlo`); ``--resume`` flies only the
+indices not yet stored, so a killed run loses at most the flights in progress and repeats none.
+The store's fingerprint covers the i-loads, the vehicle, the dispersion set, the seed, the
+runway and the simulation version, so a resume with anything else is refused.
 """
 
 from __future__ import annotations
@@ -16,10 +18,10 @@ from pathlib import Path
 from typing import Any
 
 from sbo.evaluators import Evaluator, Task
-from sbo.landing.montecarlo.problem import DRAW_NAMES, DispersedLanding
+from sbo.evaluators.tasks import fixed_record, run_missing
+from sbo.landing.dispersed import DispersedFlight, draw_names
 from sbo.landing.montecarlo.summary import OUTPUTS, Flight, Limits, summarize
 from sbo.store.fingerprint import fingerprint_of
-from sbo.store.keys import MONTECARLO_PREFIX, montecarlo_key
 from sbo.store.records import EvaluationRecord
 from sbo.store.store import Store
 from twin.dispersions import Dispersions
@@ -28,8 +30,11 @@ from twin.vehicle import Vehicle
 from twin.version import simulation_version
 
 __all__ = [
+    "DRAW_NAMES",
+    "MONTECARLO_PREFIX",
     "MonteCarloConfig",
     "RUN_ID",
+    "SOURCE",
     "flight_key",
     "flight_of",
     "load_flights",
@@ -38,13 +43,18 @@ __all__ = [
 
 #: Run id of a Monte Carlo run inside its store.
 RUN_ID = "montecarlo"
-#: Source tag of the stored flights (:data:`sbo.store.keys.SOURCES`).
+#: Source tag of the stored flights (one of :data:`sbo.store.keys.SOURCES`).
 SOURCE = "montecarlo"
+#: Key prefix of the flights of a Monte Carlo run (a run of its own, not the loop's).
+MONTECARLO_PREFIX = "mc/"
+#: Names of the drawn values, in input-vector order after ``index``.
+DRAW_NAMES: tuple[str, ...] = draw_names()
 
 
 def flight_key(index: int) -> str:
-    """Store key of flight ``index`` (:func:`sbo.store.keys.montecarlo_key`)."""
-    return montecarlo_key(index)
+    """Store key of flight ``index``: ``mc/<index>``, zero-padded to six digits (key order is
+    index order)."""
+    return f"{MONTECARLO_PREFIX}{index:06d}"
 
 
 @dataclass(frozen=True)
@@ -83,7 +93,7 @@ class MonteCarloConfig:
         if not isinstance(self.seed, int) or isinstance(self.seed, bool) or self.seed < 0:
             raise ValueError(f"seed={self.seed!r} must be an integer >= 0")
 
-    def fingerprint(self, problem: DispersedLanding) -> dict[str, Any]:
+    def fingerprint(self, problem: DispersedFlight) -> dict[str, Any]:
         """What must match for ``--resume`` (``n`` may grow: more flights of the same draws)."""
         return fingerprint_of(
             problem,
@@ -96,8 +106,9 @@ class MonteCarloConfig:
         )
 
 
-def _problem(config: MonteCarloConfig, reference: Any) -> DispersedLanding:
-    return DispersedLanding(
+def flight_problem(config: MonteCarloConfig, reference: Any) -> DispersedFlight:
+    """The problem of one flight of the run: :meth:`DispersedFlight.montecarlo` of ``reference``."""
+    return DispersedFlight.montecarlo(
         reference, config.vehicle, config.dispersions, config.seed, config.n, config.runway
     )
 
@@ -133,16 +144,11 @@ def run_montecarlo(
     on_flight : callable, optional
         Called after each flight is stored (progress).
     """
-    problem = _problem(config, reference)
+    problem = flight_problem(config, reference)
     done = {r.key for r in store.records()}
-    tasks = [
-        Task(flight_key(i), problem.vector(i)) for i in range(config.n) if flight_key(i) not in done
-    ]
-    for task, outcome in evaluator.run(problem, tasks):
-        rec = EvaluationRecord.from_outcome(
-            task.key, store.run_id, -1, SOURCE, config.seed, task.x, outcome
-        )
-        store.add(rec)
+    tasks = (Task(flight_key(i), problem.vector(i)) for i in range(config.n))
+    record_of = fixed_record(store.run_id, SOURCE, config.seed)
+    for _, rec in run_missing(evaluator, problem, tasks, record_of, store=store, stored=done):
         if on_flight is not None:
             on_flight(flight_of(rec))
     return [f for f in load_flights(store) if f.index < config.n]
