@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import time
 import warnings
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -22,7 +23,12 @@ from sbo.config import SearchConfig
 from sbo.models.surrogate import torch_threads
 from sbo.objective import Objective
 
-__all__ = ["InputSearch", "SearchConfig", "SearchResult", "sobol"]
+__all__ = ["InputSearch", "PathRecorder", "SearchConfig", "SearchResult", "sobol"]
+
+#: ``recorder(x, loss)`` of :meth:`InputSearch.run`: called at every step with the batch of start
+#: vectors ``x`` (starts, d), physical units, and their search objective ``loss`` (starts,)
+#: (surrogate loss + bound penalty + feasibility penalty), both fresh arrays the recorder may keep
+PathRecorder = Callable[[np.ndarray, np.ndarray], None]
 
 
 def sobol(n: int, bounds: np.ndarray, seed: int) -> np.ndarray:
@@ -52,6 +58,8 @@ class SearchResult:
         Candidates rejected as already evaluated.
     wall_s : float
         Search wall time, s.
+    start_index : ndarray of int, shape (starts,), optional
+        The start each candidate came from (index into the Sobol start vectors).
     """
 
     x: np.ndarray | None
@@ -60,6 +68,7 @@ class SearchResult:
     losses: np.ndarray
     n_duplicates: int
     wall_s: float
+    start_index: np.ndarray | None = None
 
 
 class InputSearch:
@@ -83,6 +92,7 @@ class InputSearch:
         exclude: np.ndarray | None = None,
         feasibility=None,
         feasibility_weight: float = 1.0,
+        recorder: PathRecorder | None = None,
     ) -> SearchResult:
         """Run the search.
 
@@ -101,6 +111,11 @@ class InputSearch:
         feasibility : object with ``penalty(x: Tensor (..., d)) -> Tensor (...)``, optional
             E.g. :class:`sbo.models.feasibility.FeasibilityModel`; ``feasibility_weight * penalty(x)``
             (``-log p(ok | x)``) is added to the loss.
+        recorder : callable, optional
+            :data:`PathRecorder`, called at each of the ``steps + 1`` evaluations of the batch
+            (step 0: the Sobol start vectors; then after every step and clamp) with the
+            iterates and their loss: the path of every start. It only reads them: the search
+            and its result are the same with or without it.
         """
         cfg = self.config
         t0 = time.perf_counter()
@@ -125,6 +140,8 @@ class InputSearch:
                     better = loss < best_loss
                     best_loss = torch.where(better, loss, best_loss)
                     best_u = torch.where(better[:, None], u, best_u)
+                    if recorder is not None:
+                        recorder(x.detach().numpy().copy(), loss.detach().numpy().copy())
                 if step == cfg.steps:
                     break
                 loss.sum().backward()
@@ -155,4 +172,4 @@ class InputSearch:
             break
         x = None if chosen is None else cand[chosen].copy()
         loss = float("inf") if chosen is None else float(losses[chosen])
-        return SearchResult(x, loss, cand, losses, n_dup, time.perf_counter() - t0)
+        return SearchResult(x, loss, cand, losses, n_dup, time.perf_counter() - t0, order)

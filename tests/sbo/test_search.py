@@ -78,3 +78,39 @@ def test_sobol_seeded_in_box():
     a = sobol(50, b, 3)
     np.testing.assert_array_equal(a, sobol(50, b, 3))
     assert np.all(a >= b[:, 0]) and np.all(a <= b[:, 1]) and a.shape == (50, 2)
+
+
+class Gate:
+    """A fixed differentiable feasibility penalty: grows with x0."""
+
+    def penalty(self, x):
+        return torch.nn.functional.softplus(4 * x[..., 0])
+
+
+def test_recorder_sees_every_iterate_and_changes_nothing():
+    bounds = np.array([[-1.0, 1.0], [-1.0, 1.0]])
+    obj = Objective(targets=(0.0,))
+    cfg = SearchConfig(starts=6, steps=25, lr=0.02)
+    search = InputSearch(cfg)
+    exclude = sobol(5, bounds, 9)
+    kw = {"exclude": exclude, "feasibility": Gate(), "feasibility_weight": 0.5}
+    ref = search.run(Bowl2D(), obj, bounds, 4, **kw)
+    xs, losses = [], []
+
+    def record(x, loss):
+        xs.append(x)
+        losses.append(loss)
+
+    got = search.run(Bowl2D(), obj, bounds, 4, recorder=record, **kw)
+    for name in ("x", "candidates", "losses", "start_index"):
+        assert np.array_equal(getattr(got, name), getattr(ref, name)), name
+    assert (got.loss, got.n_duplicates) == (ref.loss, ref.n_duplicates)
+    paths, path_losses = np.stack(xs, axis=1), np.stack(losses, axis=1)
+    assert paths.shape == (6, 26, 2) and path_losses.shape == (6, 26)
+    assert np.array_equal(paths[:, 0], sobol(6, bounds, 4))
+    assert np.all(paths >= bounds[:, 0]) and np.all(paths <= bounds[:, 1])  # clamped
+    # each path ends where the search ends: its best iterate (first minimum) is the candidate
+    # of its start, bit for bit
+    best = paths[np.arange(6), np.argmin(path_losses, axis=1)]
+    assert np.array_equal(best[ref.start_index], ref.candidates)
+    assert sorted(ref.start_index.tolist()) == list(range(6))

@@ -1,12 +1,12 @@
 """The product's batch input search with the path of every start vector recorded (analysis 6).
 
-:func:`recorded_search` runs the steps of :meth:`sbo.search.input_search.InputSearch.run` (Sobol start
+:func:`recorded_search` runs :meth:`sbo.search.input_search.InputSearch.run` itself (Sobol start
 vectors, SGD with momentum in normalised coordinates, the objective's soft bound penalty, the
-clamp to the box, the feasibility penalty, each start keeping the best point it visited) and
-keeps every iterate. With every input free it finds the same candidates as
-:class:`~sbo.search.input_search.InputSearch` (a test checks this); with ``free`` a subset, the other inputs
-stay at ``base`` -- the search of the paper's Fig. 7, over the two most important inputs with
-the others frozen.
+clamp to the box, the feasibility penalty, each start keeping the best point it visited) with its
+``recorder`` hook keeping every iterate. With every input free it is that search; with ``free`` a
+subset, the search runs over those inputs of a model whose other inputs stay at ``base``
+(:class:`FrozenInputs`) -- the search of the paper's Fig. 7, over the two most important inputs
+with the others frozen.
 """
 
 from __future__ import annotations
@@ -19,11 +19,42 @@ import numpy as np
 import torch
 
 from sbo.config import SearchConfig
-from sbo.models.surrogate import torch_threads
 from sbo.objective import Objective
-from sbo.search.input_search import sobol
+from sbo.search.input_search import InputSearch
 
-__all__ = ["RecordedSearch", "recorded_search"]
+__all__ = ["FrozenInputs", "RecordedSearch", "recorded_search"]
+
+
+class FrozenInputs:
+    """A model of the ``free`` inputs only: the others are held at ``base``.
+
+    Parameters
+    ----------
+    model : object with ``forward`` and/or ``penalty`` (Tensor (..., d) -> Tensor)
+        The surrogate or the feasibility classifier, on full input vectors.
+    free : tuple of int
+        Indices of the inputs the wrapped model takes, in order.
+    base : ndarray, shape (d,)
+        Values of every input (those in ``free`` are overwritten), physical units.
+    """
+
+    def __init__(self, model: Any, free: tuple[int, ...], base: np.ndarray) -> None:
+        self.model = model
+        self.base = np.asarray(base, dtype=float)
+        self.idx = torch.tensor(free, dtype=torch.long)
+
+    def full(self, x: torch.Tensor) -> torch.Tensor:
+        """Full input vectors (n, d) from the free inputs ``x`` (n, len(free))."""
+        rows = torch.from_numpy(np.broadcast_to(self.base, (x.shape[0], len(self.base))).copy())
+        return rows.index_copy(1, self.idx, x)
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        """The surrogate's prediction at the full vectors."""
+        return self.model.forward(self.full(x))
+
+    def penalty(self, x: torch.Tensor) -> torch.Tensor:
+        """The classifier's penalty at the full vectors."""
+        return self.model.penalty(self.full(x))
 
 
 @dataclass(frozen=True)
@@ -90,62 +121,35 @@ def recorded_search(
     feasibility : object with ``penalty(x: Tensor (..., d)) -> Tensor (...)``, optional
         Adds ``feasibility_weight * penalty(x)``, as the product's search does.
     """
-    cfg = config or SearchConfig()
     bounds = np.asarray(bounds, dtype=float)
     d = len(bounds)
     free_t = tuple(range(d)) if free is None else tuple(int(i) for i in free)
-    fb = bounds[list(free_t)]
-    lo, width = fb[:, 0], fb[:, 1] - fb[:, 0]
-    u0 = (sobol(cfg.starts, fb, seed) - lo) / width
     base_v = bounds.mean(axis=1) if base is None else np.asarray(base, dtype=float)
-    idx = torch.tensor(free_t, dtype=torch.long)
+    frozen = FrozenInputs(surrogate, free_t, base_v)
+    xs: list[np.ndarray] = []
+    path_losses: list[np.ndarray] = []
 
-    def full(x: torch.Tensor) -> torch.Tensor:
-        rows = torch.from_numpy(np.broadcast_to(base_v, (x.shape[0], d)).copy())
-        return rows.index_copy(1, idx, x)
+    def record(x: np.ndarray, loss: np.ndarray) -> None:
+        xs.append(x)
+        path_losses.append(loss)
 
-    def score(x: torch.Tensor, u: torch.Tensor | None, unit: torch.Tensor | None) -> torch.Tensor:
-        xf = full(x)
-        loss = objective.torch(surrogate.forward(xf), u, unit)
-        if feasibility is not None:
-            loss = loss + feasibility_weight * feasibility.penalty(xf)
-        return loss
-
-    with torch_threads(cfg.threads):
-        lo_t, w_t = torch.from_numpy(lo), torch.from_numpy(width)
-        unit = torch.tensor([[0.0, 1.0]], dtype=torch.float64).expand(len(lo), 2)
-        u = torch.from_numpy(u0.copy()).requires_grad_(True)
-        opt = torch.optim.SGD([u], lr=cfg.lr, momentum=cfg.momentum)
-        best_u = u.detach().clone()
-        best_loss = torch.full((cfg.starts,), float("inf"), dtype=torch.float64)
-        us, path_losses = [u0.copy()], []
-        for step in range(cfg.steps + 1):
-            opt.zero_grad(set_to_none=True)
-            loss = score(lo_t + u * w_t, u, unit)
-            with torch.no_grad():
-                path_losses.append(loss.detach().numpy().copy())
-                better = loss < best_loss
-                best_loss = torch.where(better, loss, best_loss)
-                best_u = torch.where(better[:, None], u, best_u)
-            if step == cfg.steps:
-                break
-            loss.sum().backward()
-            opt.step()
-            if cfg.clamp:
-                with torch.no_grad():
-                    u.clamp_(0.0, 1.0)
-            us.append(u.detach().numpy().copy())
-        u_best = np.clip(best_u.numpy(), 0.0, 1.0)
-        with torch.no_grad():
-            xc = full(torch.from_numpy(lo + u_best * width))
-            losses = objective.torch(surrogate.forward(xc))
-            if feasibility is not None:
-                losses = losses + feasibility_weight * feasibility.penalty(xc)
-    paths = lo + np.stack(us, axis=1) * width
+    found = InputSearch(config).run(
+        frozen,
+        objective,
+        bounds[list(free_t)],
+        seed,
+        feasibility=None if feasibility is None else FrozenInputs(feasibility, free_t, base_v),
+        feasibility_weight=feasibility_weight,
+        recorder=record,
+    )
+    candidates = np.broadcast_to(base_v, (len(found.candidates), d)).copy()
+    candidates[found.start_index[:, None], list(free_t)] = found.candidates
+    losses = np.empty_like(found.losses)
+    losses[found.start_index] = found.losses
     return RecordedSearch(
         free=free_t,
-        paths=paths,
+        paths=np.stack(xs, axis=1),
         path_losses=np.stack(path_losses, axis=1),
-        candidates=xc.numpy(),
-        losses=losses.numpy(),
+        candidates=candidates,
+        losses=losses,
     )

@@ -31,6 +31,10 @@ def test_all_inputs_free_gives_the_product_candidates():
     assert np.array_equal(ref.x, rec.candidates[rec.winner])
     assert rec.paths.shape == (12, 41, 13) and rec.path_losses.shape == (12, 41)
     assert np.allclose(rec.paths[:, 0], sobol(12, p.bounds, 7))
+    # the recorded paths end where InputSearch.run ends: each start's best iterate (its first
+    # minimum) is its candidate, bit for bit
+    best = rec.paths[np.arange(12), np.argmin(rec.path_losses, axis=1)]
+    assert np.array_equal(best, rec.candidates)
 
 
 def test_two_free_inputs_move_only_those_and_stay_in_bounds():
@@ -46,3 +50,5 @@ def test_two_free_inputs_move_only_those_and_stay_in_bounds():
     # each start keeps the best point it visited: never worse than where it started
     assert np.all(rec.path_losses.min(axis=1) <= rec.path_losses[:, 0])
     assert rec.losses[rec.winner] == rec.losses.min()
+    best = rec.paths[np.arange(10), np.argmin(rec.path_losses, axis=1)]
+    assert np.array_equal(best, rec.candidates[:, [1, 6]])
