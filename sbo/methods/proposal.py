@@ -124,6 +124,8 @@ def search_proposal(
     objective: Objective,
     bounds: np.ndarray,
     tune_s: float = 0.0,
+    init: Surrogate | None = None,
+    classifier_records: Sequence[EvaluationRecord] | None = None,
 ) -> tuple[np.ndarray | None, dict[str, Any]]:
     """Fit a fresh surrogate on (X, Y) and search it: iteration ``i``'s proposal and its stats.
 
@@ -146,6 +148,13 @@ def search_proposal(
         Input box.
     tune_s : float
         Wall time of the hyper-parameter tuning, reported in the stats.
+    init : Surrogate, optional
+        Fine-tune this trained network on (X, Y) (:meth:`Surrogate.fit`'s ``init``: its
+        weights, scaling and architecture; pass its ``hyper`` as ``hyper``) instead of training
+        a fresh one.
+    classifier_records : sequence of EvaluationRecord, optional
+        The records the :func:`feasibility_model` is fitted on (default: ``records``), e.g.
+        with a previous run's records added.
 
     Returns
     -------
@@ -155,9 +164,12 @@ def search_proposal(
         ``predicted_loss`` (None if not finite), ``val_mae``, ``train_s``, ``search_s``,
         ``tune_s``, ``hyper``, ``epochs``, ``n_train``: JSON-serialisable.
     """
-    sur = Surrogate(hyper, config.train).fit(X, Y, seed=derive_seed(config.seed, i, "train"))
+    sur = Surrogate(hyper, config.train).fit(
+        X, Y, seed=derive_seed(config.seed, i, "train"), init=init
+    )
     evaluated = np.asarray([r.inputs for r in records], dtype=float)
-    feasibility = feasibility_model(records, config, i)  # fitted after the surrogate
+    classified = records if classifier_records is None else classifier_records
+    feasibility = feasibility_model(classified, config, i)  # fitted after the surrogate
     found = InputSearch(config.search).run(
         sur,
         objective,

@@ -35,10 +35,10 @@ from sbo.landing.studies.runs import (
     table1_records,
 )
 from sbo.landing.studies.shared import product_hyper
-from sbo.landing.studies.training import RecordingSurrogate, fit_surrogate
+from sbo.landing.studies.training import fit_surrogate
 from sbo.methods.loop import Loop
-from sbo.methods.proposal import derive_seed, feasibility_model, training_data
-from sbo.search.input_search import InputSearch, sobol
+from sbo.methods.proposal import derive_seed, search_proposal, training_data
+from sbo.search.input_search import sobol
 from sbo.store.records import EvaluationRecord
 
 __all__ = ["WarmStartLoop", "run_table2"]
@@ -96,37 +96,25 @@ class WarmStartLoop(Loop):
         self.prior_surrogate = prior_surrogate
 
     def propose(self, i: int) -> tuple[np.ndarray | None, dict[str, Any]]:
-        """The product's proposal, or with a prior network the fine-tuned one."""
+        """The product's proposal; with a prior network, fine-tuned from it (``init``) and its
+        classifier fitted on the previous run's flights too (``classifier_records``)."""
         if self.prior_surrogate is None:
             return super().propose(i)
-        cfg = self.config
         X, Y = self.dataset()
         if len(X) < 2:
             return None, {"error": "fewer than 2 successful evaluations to train on"}
-        sur = RecordingSurrogate(self.prior_surrogate.hyper, cfg.train).fit(
-            X, Y, seed=derive_seed(cfg.seed, i, "train"), init=self.prior_surrogate
+        return search_proposal(
+            i,
+            X,
+            Y,
+            self.prior_surrogate.hyper,
+            records=self.records,
+            config=self.config,
+            objective=self.objective,
+            bounds=self.bounds,
+            init=self.prior_surrogate,
+            classifier_records=[*self.prior_records, *self.records],
         )
-        feasibility = feasibility_model([*self.prior_records, *self.records], cfg, i)
-        found = InputSearch(cfg.search).run(
-            sur,
-            self.objective,
-            self.bounds,
-            derive_seed(cfg.seed, i, "search"),
-            np.asarray([r.inputs for r in self.records], dtype=float),
-            feasibility=feasibility,
-            feasibility_weight=cfg.feasibility_weight,
-        )
-        stats = {
-            "predicted_loss": found.loss if math.isfinite(found.loss) else None,
-            "val_mae": list(sur.info.val_mae),
-            "train_s": sur.info.wall_s,
-            "search_s": found.wall_s,
-            "tune_s": 0.0,
-            "hyper": sur.hyper.to_dict(),
-            "epochs": sur.info.epochs,
-            "n_train": len(X),
-        }
-        return found.x, stats
 
 
 def _prior_points(study: Study, prior: list[EvaluationRecord], start: np.ndarray) -> np.ndarray:
