@@ -21,7 +21,7 @@ store file (``--out``/store.sqlite, one run ``seed<k>`` per seed):
    (:func:`sbo.methods.baselines.run_baseline`).
 
 Then curves (best loss so far against queries after the initial design) are computed from the
-stored records and summarised (:mod:`sbo.methods.baselines.curves`): best loss after k queries mean ±
+stored records and summarised (``benchmarks/curves.py``): best loss after k queries mean ±
 std over seeds, the paper's speed-up at the level Sobol search reaches after ``--n-speedup``
 queries, the final loss reduction against the nominal, and wall time per method (proposal +
 simulation, excluding the shared initial design). Results go to ``--out``/sample_efficiency.json
@@ -43,13 +43,22 @@ from typing import Any
 
 import numpy as np
 
-from sbo.config import FAILURE_POLICIES, LoopConfig, SearchConfig, StopConfig, TuningConfig, to_dict
-from sbo.methods.baselines import make_baseline, run_baseline
-from sbo.methods.baselines.curves import curves_from_records, summarize
-from sbo.methods.loop import Loop
-from sbo.methods.proposal import derive_seed
-from sbo.store.keys import ITERATION_PREFIX, NOMINAL, baseline_prefix, initial_key
-from sbo.store.store import Store, fingerprint_of
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from curves import curves_from_records, summarize  # noqa: E402
+
+from sbo.config import (  # noqa: E402
+    FAILURE_POLICIES,
+    LoopConfig,
+    SearchConfig,
+    StopConfig,
+    TuningConfig,
+    to_dict,
+)
+from sbo.methods.baselines import make_baseline, run_baseline  # noqa: E402
+from sbo.methods.loop import Loop  # noqa: E402
+from sbo.methods.proposal import derive_seed  # noqa: E402
+from sbo.store.keys import ITERATION_PREFIX, NOMINAL, baseline_prefix, initial_key  # noqa: E402
+from sbo.store.store import Store, fingerprint_of  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 METHODS = ("ours", "sobol", "botorch", "cmaes")

@@ -57,12 +57,14 @@ from typing import Any
 
 import numpy as np
 
-from sbo.config import LoopConfig, SearchConfig, StopConfig, TuningConfig
-from sbo.methods import METHODS, make_method
-from sbo.methods.baselines.curves import best_so_far, queries_to_reach
-from sbo.methods.baselines.testfunctions import STUDY_PROBLEMS
-from sbo.store.keys import NOMINAL, initial_index
-from sbo.store.store import Store, fingerprint_of
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from curves import best_so_far, queries_to_reach  # noqa: E402
+from testfunctions import STUDY_PROBLEMS  # noqa: E402
+
+from sbo.config import LoopConfig, SearchConfig, StopConfig, TuningConfig  # noqa: E402
+from sbo.methods import METHODS, make_method  # noqa: E402
+from sbo.store.keys import NOMINAL, initial_index  # noqa: E402
+from sbo.store.store import Store, fingerprint_of  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 #: study names that are a method with options: name -> (method, options)

@@ -3,8 +3,7 @@
 
 Each is a :class:`Baseline` (ask/tell in the unit cube) that continues from the surrogate loop's
 initial data; :func:`run_baseline` drives one against a problem and stores its evaluations with
-source ``"baseline"`` and keys ``"baseline/<method>/%06d"`` (:func:`sbo.store.keys.baseline_key`). :mod:`sbo.methods.baselines.curves` turns
-stored runs into best-loss-so-far curves and the benchmark's summary numbers.
+source ``"baseline"`` and keys ``"baseline/<method>/%06d"`` (:func:`sbo.store.keys.baseline_key`).
 
 Importing this package imports neither torch nor BoTorch (the GP imports them on first use).
 """

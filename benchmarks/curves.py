@@ -2,7 +2,9 @@
 
 The protocol: every method continues from the same initial data (the nominal and the Sobol
 initial design of one seed) for the same budget of simulation queries, one query per iteration
-(``benchmarks/bench_sample_efficiency.py`` runs it).
+(``benchmarks/bench_sample_efficiency.py`` runs it). Benchmark code, not the product's: the
+scripts in ``benchmarks/`` import it as ``from curves import ...`` (their directory on
+``sys.path``).
 
 A *curve* is the best loss so far against the number of simulation queries made after the shared
 initial design: ``curve[0]`` is the best loss of the initial data (nominal + Sobol design),

@@ -4,7 +4,8 @@ The project never tuned anything on these (unlike ``landing-like``): Ackley, Sty
 Levy in 10 dimensions, with the usual domains (Surjanovic & Bingham, "Virtual Library of
 Simulation Experiments"; the BoTorch test-function suite). Each has one output ``y``; the
 objective is ``|y - f*|`` (the gap to the known global minimum ``f*``), so a loss level is a gap.
-``levels`` are the gaps the study reports simulations-to-level for.
+``levels`` are the gaps the study reports simulations-to-level for. Benchmark code, not the
+product's: ``benchmarks/study_comparison.py`` imports it as ``from testfunctions import ...``.
 """
 
 from __future__ import annotations
