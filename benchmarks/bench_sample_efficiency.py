@@ -17,8 +17,8 @@ store file (``--out``/store.sqlite, one run ``seed<k>`` per seed):
    every method gets the same budget (a loop that stops because its proposal repeats keeps its
    best, flat);
 3. every baseline continues from the same initial records for the same budget, one query per
-   iteration, keys ``baseline/<method>/*``, source ``baseline``
-   (:func:`sbo.methods.baselines.run_baseline`).
+   iteration, keys ``baseline/<method>/*``, source ``baseline``: the product's ``--method``
+   (:func:`sbo.methods.make_method`) with every stop but the budget disabled.
 
 Then curves (best loss so far against queries after the initial design) are computed from the
 stored records and summarised (``benchmarks/curves.py``): best loss after k queries mean ±
@@ -54,9 +54,8 @@ from sbo.config import (  # noqa: E402
     TuningConfig,
     to_dict,
 )
-from sbo.methods.baselines import make_baseline, run_baseline  # noqa: E402
+from sbo.methods import make_method  # noqa: E402
 from sbo.methods.loop import Loop  # noqa: E402
-from sbo.methods.proposal import derive_seed  # noqa: E402
 from sbo.store.keys import ITERATION_PREFIX, NOMINAL, baseline_prefix, initial_key  # noqa: E402
 from sbo.store.store import Store, fingerprint_of  # noqa: E402
 
@@ -97,17 +96,22 @@ def loop_config(args: argparse.Namespace, seed: int) -> LoopConfig:
     )
 
 
-def baseline_options(name: str, args: argparse.Namespace, seed: int) -> dict[str, Any]:
-    """Seed and options of one baseline for one repetition."""
-    if name == "sobol":  # continue the loop's own initial-design sequence
-        return {"seed": derive_seed(seed, -1, "initial"), "skip": args.initial}
+def baseline_config(args: argparse.Namespace, seed: int) -> LoopConfig:
+    """The loop's configuration for a baseline: the budget is its only stop."""
+    return loop_config(args, seed).replace(
+        stop=StopConfig(tolerances=None, patience=0, repeat_tol=0.0)
+    )
+
+
+def baseline_options(name: str, args: argparse.Namespace) -> dict[str, Any]:
+    """``[method]`` options of one baseline (its seed is derived from the run's by
+    :func:`sbo.methods.make_method`: Sobol search continues the initial design's sequence)."""
+    if name == "sobol":
+        return {}
     if name == "botorch":
-        return {
-            "seed": derive_seed(seed, -1, "baseline/botorch"),
-            "failure_policy": args.gp_failure_policy,
-        }
+        return {"failure_policy": args.gp_failure_policy}
     if name == "cmaes":
-        return {"seed": derive_seed(seed, -1, "baseline/cmaes"), "sigma0": args.sigma0}
+        return {"sigma0": args.sigma0}
     raise ValueError(f"unknown method {name!r}")
 
 
@@ -116,8 +120,8 @@ def _initial_done(loop: Loop) -> bool:
     return NOMINAL in keys and all(initial_key(j) in keys for j in range(loop.config.n_initial))
 
 
-def _drive(loop: Loop, evaluator: Any, initial: bool) -> None:
-    """Ask/evaluate/tell the loop through its initial design (initial=True) or to its end."""
+def _drive(loop: Any, evaluator: Any, initial: bool) -> None:
+    """Ask/evaluate/tell a method through its initial design (initial=True) or to its end."""
     while not (initial and _initial_done(loop)):
         tasks = loop.ask()
         if not tasks:
@@ -156,17 +160,9 @@ def run_seed(args, problem, objective, store_path: Path, seed: int, evaluator, l
             if m == "ours":
                 _drive(loop, evaluator, initial=False)
             else:
-                base = make_baseline(m, len(problem.input_names), **baseline_options(m, args, seed))
-                run_baseline(
-                    problem,
-                    objective,
-                    base,
-                    store.records(),
-                    args.iterations,
-                    store=store,
-                    evaluator=evaluator,
-                    seed=seed,
-                )
+                cfg, opts = baseline_config(args, seed), baseline_options(m, args)
+                method = make_method(m, problem, objective, cfg, options=opts, store=store)
+                _drive(method, evaluator, initial=False)
             walls[m] = wall(m, t0, n0)
             store.put_meta("bench/wall_s", {**stored, **walls})
             log(f"seed {seed}: {m:<8} {walls[m]:8.1f} s")

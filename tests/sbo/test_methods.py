@@ -10,11 +10,21 @@ import pytest
 
 from sbo.config import LoopConfig, SearchConfig, StopConfig, TuningConfig
 from sbo.methods import METHODS, baseline_seed, make_method
-from sbo.methods.baselines import make_baseline, run_baseline
+from sbo.methods.baselines import (
+    BoTorchGP,
+    CMAESResample,
+    CMAESSearch,
+    SobolSearch,
+    record_loss,
+    record_outputs,
+    to_physical,
+    to_unit,
+)
 from sbo.optimize import main
 from sbo.problems.analytic import Quadratic
 from sbo.problems.protocol import Outcome
-from sbo.store.keys import baseline_prefix, is_initial_data
+from sbo.store.keys import baseline_key, baseline_prefix, is_initial_data
+from sbo.store.records import EvaluationRecord
 from sbo.store.store import Store
 
 #: small acquisition optimisations so the suite stays fast
@@ -124,16 +134,35 @@ def test_bad_method_exits_2(tmp_path, capsys, argv, toml_text, message):
 
 
 # ---------------------------------------------------------------------------------- legacy
+def ask_tell(problem, baseline, init, budget):
+    """The old benchmark's drive of a baseline (its ``run_baseline``, without a store): start on
+    the initial data, then ask, simulate and tell ``budget`` times; the queries' records."""
+    bounds, obj, n = problem.bounds, problem.default_objective(), len(problem.output_names)
+    U0 = to_unit(np.asarray([r.inputs for r in init]), bounds)
+    Y0 = np.asarray([record_outputs(r, n) for r in init])
+    baseline.start(U0, [record_loss(r, obj) for r in init], Y0)
+    out = []
+    for i in range(budget):
+        u = baseline.ask()
+        x = tuple(to_physical(u, bounds))
+        key = baseline_key(baseline.name, i)
+        rec = EvaluationRecord.from_outcome(key, "r", i, "baseline", 0, x, problem.evaluate(x))
+        baseline.tell(u, record_loss(rec, obj), record_outputs(rec, n))
+        out.append(rec)
+    return out
+
+
 @pytest.mark.parametrize("name", ["sobol", "botorch", "cmaes"])
 def test_old_baselines_reproduce_the_benchmarks_proposals(name):
     """``--method sobol|botorch|cmaes`` proposes what the benchmark's run_baseline did."""
     p, cfg = Quadratic(), config(10, 4, seed=2)
     method = make_method(name, p, config=cfg, options=FAST.get(name))
     method.run()
-    init = [r for r in method.records if is_initial_data(r.key)]
+    init = sorted((r for r in method.records if is_initial_data(r.key)), key=lambda r: r.key)
     opts = {**baseline_seed(name, cfg), **FAST.get(name, {})}
-    old = make_baseline(name, 2, opts.pop("seed"), **opts)
-    ref = run_baseline(p, p.default_objective(), old, init, 4)
+    cls = {"sobol": SobolSearch, "botorch": BoTorchGP, "cmaes": CMAESSearch}[name]
+    old = cls(2, opts.pop("seed"), **opts)
+    ref = ask_tell(p, old, init, 4)
     got = [r for r in method.records if not is_initial_data(r.key)]
     assert [r.inputs for r in got] == [r.inputs for r in ref]
 
@@ -207,7 +236,7 @@ def test_constrained_hebo_options_are_checked():
 
 
 def test_cmaes_resample_replaces_failed_candidates():
-    b = make_baseline("cmaes-resample", 2, 0, sigma0=0.3)
+    b = CMAESResample(2, 0, sigma0=0.3)
     b.start(np.array([[0.5, 0.5], [0.2, 0.2]]), [1.0, 2.0])
     n_pop = b._es.population_size
     for _ in range(n_pop):  # every candidate fails: resampled, no generation told yet

@@ -1,4 +1,4 @@
-"""The baseline interface and the driver that runs a baseline from the loop's initial data.
+"""The baseline interface: an ask/tell optimiser continuing from the loop's initial data.
 
 Every baseline is an ask/tell optimiser in the **unit cube** ``u = (x - lo) / (hi - lo)``:
 
@@ -12,13 +12,9 @@ Every baseline is an ask/tell optimiser in the **unit cube** ``u = (x - lo) / (h
 Both also take the simulated **outputs** (``outputs``: (N, n) and (n,), NaN where the simulation
 failed) for the methods that model them (the composite GP); the others ignore them.
 
-:func:`run_baseline` continues one baseline from the initial records of a run: it evaluates one
-point per iteration (the same budget as the loop's iterations) and stores each as an
-:class:`~sbo.store.records.EvaluationRecord` with source ``"baseline"`` and key
-``"baseline/<method>/%06d"`` (:func:`sbo.store.keys.baseline_key`), so baseline data never mixes with
-the loop's ``nominal``/``initial/``/``iter/`` keys. Records of the method already in the store are replayed
-(the baseline is deterministic, so the replayed proposals must match them) and not re-simulated:
-an interrupted benchmark resumes.
+:class:`sbo.methods.driver.BaselineMethod` drives one through the loop's machinery (``--method``,
+:func:`sbo.methods.make_method`): one point per iteration, stored with source ``"baseline"`` and key
+``"baseline/<method>/%06d"`` (:func:`sbo.store.keys.baseline_key`), resumed by replaying.
 
 Failed evaluations reach the baselines as ``loss = inf``; each baseline documents how it treats
 them (the GP excludes them or gives them the worst observed loss, following the loop's
@@ -30,22 +26,19 @@ from __future__ import annotations
 import abc
 import math
 from collections.abc import Iterable, Sequence
-from typing import Any, ClassVar
+from typing import ClassVar
 
 import numpy as np
 
 from sbo.objective import Objective
-from sbo.problems.protocol import Problem
-from sbo.store.keys import baseline_key, baseline_prefix, is_initial_data
+from sbo.store.keys import is_initial_data
 from sbo.store.records import EvaluationRecord
-from sbo.store.store import MEMORY, Store
 
 __all__ = [
     "Baseline",
     "initial_records",
     "record_loss",
     "record_outputs",
-    "run_baseline",
     "to_physical",
     "to_unit",
 ]
@@ -179,81 +172,3 @@ class Baseline(abc.ABC):
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}(d={self.d}, seed={self.seed})"
-
-
-def run_baseline(
-    problem: Problem,
-    objective: Objective,
-    baseline: Baseline,
-    records: Iterable[EvaluationRecord],
-    budget: int,
-    *,
-    store: Store | None = None,
-    evaluator: Any = None,
-    run_id: str | None = None,
-    seed: int = 0,
-) -> list[EvaluationRecord]:
-    """Continue ``baseline`` from the initial records for ``budget`` evaluations.
-
-    Parameters
-    ----------
-    problem, objective
-        The problem and the loss (the loop's).
-    baseline : Baseline
-        A fresh (not started) baseline.
-    records : iterable of EvaluationRecord
-        The run's records: the initial data (``nominal``, ``initial/*``) and any records of this
-        method from an earlier, interrupted call (replayed, not re-simulated).
-    budget : int
-        Evaluations to propose (the loop's ``max_iterations``).
-    store : Store, optional
-        New records are added to it as they finish (default: a new in-memory store of run
-        ``run_id``).
-    evaluator : Evaluator, optional
-        Runs the simulations (default: in this process).
-    run_id : str, optional
-        Run id of new records (default: the store's; that of a new in-memory store:
-        ``"default"``).
-    seed : int
-        Seed written into the records (the repetition's seed).
-
-    Returns
-    -------
-    list of EvaluationRecord
-        The method's ``budget`` records, in iteration order.
-    """
-    from sbo.evaluators import SerialEvaluator, Task
-
-    records = list(records)
-    bounds = np.asarray(problem.bounds, dtype=float)
-    init = initial_records(records)
-    if not init:
-        raise ValueError("run_baseline needs the initial data (nominal / initial/*) in records")
-    U0 = to_unit(np.asarray([r.inputs for r in init]), bounds)
-    n = len(problem.output_names)
-    Y0 = np.asarray([record_outputs(r, n) for r in init])
-    baseline.start(U0, [record_loss(r, objective) for r in init], Y0)
-    done = {r.key: r for r in records if r.key.startswith(baseline_prefix(baseline.name))}
-    store = Store(MEMORY, run_id=run_id or "default") if store is None else store
-    run_id = run_id or store.run_id
-    evaluator = evaluator or SerialEvaluator()
-    out: list[EvaluationRecord] = []
-    for i in range(budget):
-        u = baseline.ask()
-        x = to_physical(u, bounds)
-        key = baseline_key(baseline.name, i)
-        rec = done.get(key)
-        if rec is not None:
-            if not np.allclose(rec.inputs, x, rtol=1e-9, atol=1e-9 * np.ptp(bounds, axis=1)):
-                raise RuntimeError(
-                    f"stored {key} has other inputs than {baseline.name} proposes now: the "
-                    "store was written with another seed or configuration"
-                )
-        else:
-            task = Task(key=key, x=tuple(x))
-            (_, outcome), *_ = list(evaluator.run(problem, [task]))
-            rec = EvaluationRecord.from_outcome(key, run_id, i, "baseline", seed, task.x, outcome)
-            rec = store.add(rec)
-        baseline.tell(u, record_loss(rec, objective), record_outputs(rec, n))
-        out.append(rec)
-    return out
