@@ -10,11 +10,7 @@ __all__ = [
     "G_FPS2",
     "KT_PER_FPS",
     "density_ratio",
-    "density_slug_ft3",
     "speed_of_sound_fps",
-    "keas_from_tas",
-    "tas_from_keas",
-    "qbar_psf_from_keas",
     "keas_from_qbar",
 ]
 
@@ -35,29 +31,9 @@ def density_ratio(h_ft):
     return _theta(h_ft) ** _EXPONENT
 
 
-def density_slug_ft3(h_ft):
-    """Air density, slug/ft³."""
-    return RHO0_SLUG_FT3 * density_ratio(h_ft)
-
-
 def speed_of_sound_fps(h_ft):
     """Speed of sound, ft/s."""
     return _A0_FPS * _theta(h_ft) ** 0.5
-
-
-def keas_from_tas(v_fps, h_ft):
-    """Equivalent airspeed (kt) from true airspeed (ft/s)."""
-    return v_fps * density_ratio(h_ft) ** 0.5 * KT_PER_FPS
-
-
-def tas_from_keas(v_keas, h_ft):
-    """True airspeed (ft/s) from equivalent airspeed (kt)."""
-    return v_keas / KT_PER_FPS / density_ratio(h_ft) ** 0.5
-
-
-def qbar_psf_from_keas(v_keas):
-    """Dynamic pressure (psf) from equivalent airspeed (kt)."""
-    return 0.5 * RHO0_SLUG_FT3 * (v_keas / KT_PER_FPS) ** 2
 
 
 def keas_from_qbar(qbar_psf):
