@@ -81,10 +81,10 @@ def test_surrogate_never_trains_on_nan(tmp_path, monkeypatch, policy):
     seen = []
     real_fit = __import__("sbo.models.surrogate", fromlist=["Surrogate"]).Surrogate.fit
 
-    def checked_fit(self, X, Y, seed):
+    def checked_fit(self, X, Y, seed, **kw):
         assert np.isfinite(X).all() and np.isfinite(Y).all(), "NaN/inf in training data"
         seen.append(len(X))
-        return real_fit(self, X, Y, seed)
+        return real_fit(self, X, Y, seed, **kw)
 
     monkeypatch.setattr("sbo.models.surrogate.Surrogate.fit", checked_fit)
     monkeypatch.setenv("SBO_TEST_DELAY", "0")
