@@ -28,8 +28,8 @@ import numpy as np  # noqa: E402
 from sbo.config import LoopConfig, StopConfig  # noqa: E402
 from sbo.evaluators import make_evaluator  # noqa: E402
 from sbo.evaluators.base import Task  # noqa: E402
+from sbo.landing.standin import LandingLike  # noqa: E402
 from sbo.methods.ensemble import EnsembleMethod, EnsembleOptions  # noqa: E402
-from sbo.problems.analytic import LandingLike  # noqa: E402
 
 
 def method_with_data(n_train: int, batch: int, threads: int) -> EnsembleMethod:
