@@ -4,6 +4,10 @@
 surrogate (training, Optuna tuning), the input search, the handling of failed evaluations and the
 stopping criteria. :func:`from_dict` builds any of these dataclasses from a nested mapping (a TOML
 table) and rejects unknown keys by name, which is what ``python -m sbo.optimize --config`` uses.
+
+Every invalid value is a :class:`ConfigError` (a ``ValueError``) whose one-line message names the
+key as in the TOML file (``hyper.n_layers``, ``loop.seed``, ...) and the allowed range; a command
+line prints it and exits 2. :func:`check_seed` is the one rule for every seed of a run.
 """
 
 from __future__ import annotations
@@ -16,8 +20,11 @@ from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field
 from typing import Any, TypeVar
 
+import numpy as np
+
 __all__ = [
     "FAILURE_POLICIES",
+    "SEED_LIMIT",
     "ConfigError",
     "HyperParams",
     "LoopConfig",
@@ -25,6 +32,7 @@ __all__ = [
     "StopConfig",
     "TrainConfig",
     "TuningConfig",
+    "check_seed",
     "from_dict",
     "to_dict",
 ]
@@ -36,10 +44,32 @@ __all__ = [
 #: ``"classifier"``: excluded from the regression; a feasibility classifier p(ok | x) trained on
 #: every evaluation adds ``feasibility_weight * -log p(ok | x)`` to the search objective.
 FAILURE_POLICIES: tuple[str, ...] = ("exclude", "penalty", "classifier")
+#: Seeds are integers in ``[0, SEED_LIMIT)``: every run's seed fits the store's integer column
+#: and every random generator the project seeds.
+SEED_LIMIT = 2**31
 
 
 class ConfigError(ValueError):
     """A configuration value or key is invalid; the message names it."""
+
+
+def check_seed(seed: Any, name: str) -> int:
+    """``seed`` (an ``int`` or NumPy integer) as an int in ``[0, 2**31)`` (:data:`SEED_LIMIT`),
+    else a :class:`ConfigError` calling it ``name`` (``"--seed"``, ``"loop.seed"``, ...).
+
+    Examples
+    --------
+    >>> check_seed(7, "loop.seed")
+    7
+    >>> check_seed(-1, "--seed")
+    Traceback (most recent call last):
+    ...
+    sbo.config.ConfigError: --seed must be an integer in [0, 2**31), got -1
+    """
+    ok = isinstance(seed, int | np.integer) and not isinstance(seed, bool)
+    if not ok or not 0 <= seed < SEED_LIMIT:
+        raise ConfigError(f"{name} must be an integer in [0, 2**31), got {seed!r}")
+    return int(seed)
 
 
 @dataclass(frozen=True)
@@ -68,15 +98,17 @@ class HyperParams:
 
     def __post_init__(self) -> None:
         if not (1 <= int(self.n_layers) <= 8):
-            raise ValueError(f"HyperParams.n_layers must be in 1..8, got {self.n_layers}")
+            raise ConfigError(f"hyper.n_layers must be in 1..8, got {self.n_layers}")
         if not (1 <= int(self.width) <= 4096):
-            raise ValueError(f"HyperParams.width must be in 1..4096, got {self.width}")
+            raise ConfigError(f"hyper.width must be in 1..4096, got {self.width}")
         if not (0 < self.lr < 1):
-            raise ValueError(f"HyperParams.lr must be in (0, 1), got {self.lr}")
+            raise ConfigError(f"hyper.lr must be in (0, 1), got {self.lr}")
         if int(self.batch_size) < 1:
-            raise ValueError(f"HyperParams.batch_size must be >= 1, got {self.batch_size}")
+            raise ConfigError(f"hyper.batch_size must be >= 1, got {self.batch_size}")
         if not (self.weight_decay >= 0 and math.isfinite(self.weight_decay)):
-            raise ValueError(f"HyperParams.weight_decay must be >= 0, got {self.weight_decay}")
+            raise ConfigError(
+                f"hyper.weight_decay must be finite and >= 0, got {self.weight_decay}"
+            )
         for name in ("n_layers", "width", "batch_size"):
             object.__setattr__(self, name, int(getattr(self, name)))
         for name in ("lr", "weight_decay"):
@@ -108,12 +140,11 @@ class TrainConfig:
     threads: int = 1
 
     def __post_init__(self) -> None:
-        if self.max_epochs < 1 or self.patience < 1:
-            raise ValueError("TrainConfig.max_epochs and patience must be >= 1")
+        for name in ("max_epochs", "patience", "threads"):
+            if getattr(self, name) < 1:
+                raise ConfigError(f"train.{name} must be >= 1, got {getattr(self, name)}")
         if not (0.0 < self.val_fraction < 1.0):
-            raise ValueError(f"TrainConfig.val_fraction must be in (0, 1), got {self.val_fraction}")
-        if self.threads < 1:
-            raise ValueError(f"TrainConfig.threads must be >= 1, got {self.threads}")
+            raise ConfigError(f"train.val_fraction must be in (0, 1), got {self.val_fraction}")
 
 
 @dataclass(frozen=True)
@@ -148,12 +179,18 @@ class SearchConfig:
     threads: int = 1
 
     def __post_init__(self) -> None:
-        if self.starts < 1 or self.steps < 0:
-            raise ValueError("SearchConfig.starts must be >= 1 and steps >= 0")
-        if not (self.lr > 0) or not (0 <= self.momentum < 1):
-            raise ValueError("SearchConfig.lr must be > 0 and momentum in [0, 1)")
-        if self.duplicate_tol < 0 or self.threads < 1:
-            raise ValueError("SearchConfig.duplicate_tol must be >= 0 and threads >= 1")
+        if self.starts < 1:
+            raise ConfigError(f"search.starts must be >= 1, got {self.starts}")
+        if self.steps < 0:
+            raise ConfigError(f"search.steps must be >= 0, got {self.steps}")
+        if not (self.lr > 0):
+            raise ConfigError(f"search.lr must be > 0, got {self.lr}")
+        if not (0 <= self.momentum < 1):
+            raise ConfigError(f"search.momentum must be in [0, 1), got {self.momentum}")
+        if not (self.duplicate_tol >= 0):
+            raise ConfigError(f"search.duplicate_tol must be >= 0, got {self.duplicate_tol}")
+        if self.threads < 1:
+            raise ConfigError(f"search.threads must be >= 1, got {self.threads}")
 
 
 @dataclass(frozen=True)
@@ -185,14 +222,14 @@ class TuningConfig:
 
     def __post_init__(self) -> None:
         if self.n_trials < 0:
-            raise ValueError(f"TuningConfig.n_trials must be >= 0, got {self.n_trials}")
+            raise ConfigError(f"tuning.n_trials must be >= 0, got {self.n_trials}")
         for name in ("layers", "width", "lr", "weight_decay"):
             lo, hi = getattr(self, name)
             if not (0 < lo <= hi):
-                raise ValueError(f"TuningConfig.{name} must be 0 < low <= high, got {(lo, hi)}")
+                raise ConfigError(f"tuning.{name} must be 0 < low <= high, got {(lo, hi)}")
             object.__setattr__(self, name, (lo, hi))
         if not self.batch_sizes or min(self.batch_sizes) < 1:
-            raise ValueError("TuningConfig.batch_sizes must be non-empty positive integers")
+            raise ConfigError(f"tuning.batch_sizes must be integers >= 1, got {self.batch_sizes!r}")
         object.__setattr__(self, "batch_sizes", tuple(int(b) for b in self.batch_sizes))
 
 
@@ -272,8 +309,7 @@ class LoopConfig:
             raise ConfigError(f"loop.n_initial must be >= 2, got {self.n_initial}")
         if self.max_iterations < 0:
             raise ConfigError(f"loop.max_iterations must be >= 0, got {self.max_iterations}")
-        if self.seed < 0:
-            raise ConfigError(f"loop.seed must be >= 0, got {self.seed}")
+        check_seed(self.seed, "loop.seed")
         if self.retune_every < 0:
             raise ConfigError(f"loop.retune_every must be >= 0, got {self.retune_every}")
         if not (self.feasibility_weight >= 0 and math.isfinite(self.feasibility_weight)):
