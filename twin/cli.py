@@ -8,55 +8,19 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 from pathlib import Path
 from typing import Any
 
 from twin.disturbances import TURBULENCE_LEVELS, Disturbances
-from twin.vehicle import Vehicle
+from twin.vehicle import Vehicle, parse_aero
 
-__all__ = ["main", "parse_aero"]
-
-_AERO_KEYS = ("drag", "lift", "pitch_moment")
+__all__ = ["main"]
 
 
 class _Parser(argparse.ArgumentParser):
     def error(self, message: str) -> None:  # one line, exit 2
         self.exit(2, f"{self.prog}: error: {message}\n")
-
-
-def parse_aero(text: str) -> dict[str, float]:
-    """Parse ``drag=1.11,lift=0.99,pitch_moment=1.13`` (any subset) into a dict of floats.
-
-    Raises
-    ------
-    ValueError
-        Naming the offending item (unknown key, not a number, repeated key).
-    """
-    out: dict[str, float] = {}
-    for item in text.split(","):
-        item = item.strip()
-        if not item:
-            continue
-        if "=" not in item:
-            raise ValueError(
-                f"--aero: item {item!r} is not key=value (keys {', '.join(_AERO_KEYS)})"
-            )
-        key, _, value = item.partition("=")
-        key = key.strip()
-        if key not in _AERO_KEYS:
-            raise ValueError(f"--aero: unknown key {key!r} (allowed {', '.join(_AERO_KEYS)})")
-        if key in out:
-            raise ValueError(f"--aero: key {key!r} given twice")
-        try:
-            v = float(value)
-        except ValueError:
-            raise ValueError(f"--aero: {key}={value.strip()!r} is not a number") from None
-        if not math.isfinite(v):
-            raise ValueError(f"--aero: {key}={value.strip()!r} is not finite")
-        out[key] = v
-    return out
 
 
 def _table(ref: Any, td: Any) -> str:
@@ -120,7 +84,7 @@ def main(argv: list[str] | None = None) -> int:
 
     try:
         iloads = load_iloads_arg(args.iloads)
-        scales = parse_aero(args.aero)
+        scales = parse_aero(args.aero) if args.aero else {}
         vehicle = Vehicle(weight_lb=args.weight, **scales)
         dist = Disturbances(
             flex=not args.no_flex,

@@ -1,17 +1,32 @@
-"""The vehicle the twin flies: JSBSim model name, run-time aero scales, landing weight and CG."""
+"""The vehicle the twin flies: JSBSim model name, run-time aero scales, landing weight and CG.
+
+Also the ``--aero`` option of every command line (:func:`parse_aero`): the text form of the
+three aero scales.
+"""
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, replace
 from typing import Any
 
 import aircraft
 from twin.checks import check_range
 
-__all__ = ["Vehicle", "SCALE_RANGE", "GROUND_EFFECT_RANGE", "CG_SHIFT_RANGE_IN", "WEIGHT_RANGE_LB"]
+__all__ = [
+    "AERO_KEYS",
+    "CG_SHIFT_RANGE_IN",
+    "GROUND_EFFECT_RANGE",
+    "SCALE_RANGE",
+    "WEIGHT_RANGE_LB",
+    "Vehicle",
+    "parse_aero",
+]
 
 #: Allowed range of each multiplicative aero scale.
 SCALE_RANGE = (0.5, 1.5)
+#: The aero scales that ``--aero`` sets (fields of :class:`Vehicle`): total CD, CL and Cm.
+AERO_KEYS: tuple[str, ...] = ("drag", "lift", "pitch_moment")
 #: Allowed landing weight, lb (orbiter-class: 200-230 klb typical; nominal end-of-mission limit
 #: 211 klb, JSC-07700 Vol. X as transcribed by the Smithsonian NASM).
 WEIGHT_RANGE_LB = (180_000.0, 250_000.0)
@@ -109,3 +124,53 @@ class Vehicle:
     def scales(self) -> dict[str, float]:
         """``{"drag": .., "lift": .., "pitch_moment": ..}``."""
         return {"drag": self.drag, "lift": self.lift, "pitch_moment": self.pitch_moment}
+
+
+def parse_aero(text: str) -> dict[str, float]:
+    """Parse ``"drag=1.11,lift=0.99,pitch_moment=1.13"`` (any non-empty subset of
+    :data:`AERO_KEYS`) into ``{key: scale}``.
+
+    Only the form is checked here; :class:`Vehicle` checks each scale's range
+    (:data:`SCALE_RANGE`). A command line treats an empty ``--aero`` (its default) as no
+    scales and does not call this.
+
+    Raises
+    ------
+    ValueError
+        One line starting ``--aero:`` naming the offending item: missing ``=``, unknown key, a
+        key given twice, a value that is not a number, not finite or not positive, or no item.
+
+    Examples
+    --------
+    >>> parse_aero("drag=1.11, pitch_moment=1.13")
+    {'drag': 1.11, 'pitch_moment': 1.13}
+    >>> parse_aero("cd=1.1")
+    Traceback (most recent call last):
+    ...
+    ValueError: --aero: unknown key 'cd' (keys: drag, lift, pitch_moment)
+    """
+    keys = ", ".join(AERO_KEYS)
+    out: dict[str, float] = {}
+    for item in (part.strip() for part in text.split(",")):
+        if not item:
+            continue
+        key, sep, value = item.partition("=")
+        key, value = key.strip(), value.strip()
+        if not sep:
+            raise ValueError(f"--aero: item {item!r} is not key=value (keys: {keys})")
+        if key not in AERO_KEYS:
+            raise ValueError(f"--aero: unknown key {key!r} (keys: {keys})")
+        if key in out:
+            raise ValueError(f"--aero: key {key!r} given twice")
+        try:
+            scale = float(value)
+        except ValueError:
+            raise ValueError(f"--aero: {key}={value!r} is not a number") from None
+        if not math.isfinite(scale):
+            raise ValueError(f"--aero: {key}={value!r} is not finite (a scale is a number > 0)")
+        if scale <= 0:
+            raise ValueError(f"--aero: {key}={value!r} is not positive (a scale is a number > 0)")
+        out[key] = scale
+    if not out:
+        raise ValueError(f"--aero: needs at least one key=value (keys: {keys})")
+    return out

@@ -1,7 +1,8 @@
 """What the landing problem is, without flying it: outputs, objective, tolerances, ``--aero``.
 
-Kept free of :mod:`alip` and :mod:`twin` imports so that light users (the analytic
-``landing-like`` stand-in, command-line parsing) do not load casadi or JSBSim.
+Kept free of :mod:`alip` and of the twin's flight so that light users (the analytic
+``landing-like`` stand-in, command-line parsing) do not load casadi or JSBSim: the ``--aero``
+parser, :func:`twin.vehicle.parse_aero`, is the twin's (importing :mod:`twin` starts no JSBSim).
 
 Default objective (README, "Objective"): targets sink 2 ft/s, horizontal velocity 195 kt,
 downrange 2500 ft; scales 0.5 ft/s, 5 kt, 500 ft (twice the goal tolerances, so an output at the
@@ -11,9 +12,8 @@ alpha 1 on the normalised bound violation. Goal tolerances: 0.25 ft/s, 2 kt, 250
 
 from __future__ import annotations
 
-import numpy as np
-
 from sbo.objective import Objective
+from twin.vehicle import AERO_KEYS, parse_aero
 
 __all__ = [
     "AERO_KEYS",
@@ -58,7 +58,6 @@ LANDING_FAILURE_STATUSES: tuple[str, ...] = (
     "overrun",
     "off_side",
 )
-AERO_KEYS: tuple[str, ...] = ("drag", "lift", "pitch_moment")
 
 
 def landing_objective() -> Objective:
@@ -66,35 +65,3 @@ def landing_objective() -> Objective:
     return Objective.from_mapping(
         LANDING_OUTPUTS, LANDING_TARGETS, LANDING_SCALES, LANDING_WEIGHTS, alpha=1.0
     )
-
-
-def parse_aero(text: str) -> dict[str, float]:
-    """Parse ``"drag=1.11,lift=0.99,pitch_moment=1.13"`` into a dict of positive scale factors.
-
-    Raises
-    ------
-    ValueError
-        Unknown key, missing ``=``, non-numeric or non-positive value (the message names it).
-    """
-    out: dict[str, float] = {}
-    for part in (p.strip() for p in text.split(",")):
-        if not part:
-            continue
-        key, sep, value = part.partition("=")
-        key = key.strip()
-        if not sep:
-            raise ValueError(f"--aero item {part!r} must look like key=value (keys: {AERO_KEYS})")
-        if key not in AERO_KEYS:
-            raise ValueError(f"--aero key {key!r} unknown; known: {', '.join(AERO_KEYS)}")
-        try:
-            v = float(value)
-        except ValueError:
-            raise ValueError(f"--aero {key}={value!r} is not a number") from None
-        if key in out:
-            raise ValueError(f"--aero key {key!r} given twice")
-        if not (v > 0 and np.isfinite(v)):
-            raise ValueError(f"--aero {key}={v} must be a positive finite scale factor")
-        out[key] = v
-    if not out:
-        raise ValueError("--aero needs at least one key=value (keys: drag, lift, pitch_moment)")
-    return out

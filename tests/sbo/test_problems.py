@@ -96,3 +96,12 @@ def test_parse_aero():
     ]:
         with pytest.raises(ValueError, match=msg):
             parse_aero(bad)
+
+
+def test_parse_aero_is_the_twins():
+    import sbo.landing
+    import sbo.landing.spec
+    import twin.vehicle
+
+    assert sbo.landing.parse_aero is sbo.landing.spec.parse_aero is twin.vehicle.parse_aero
+    assert sbo.landing.AERO_KEYS is twin.vehicle.AERO_KEYS

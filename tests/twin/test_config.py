@@ -9,8 +9,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import twin
-from twin.cli import parse_aero
-from twin.vehicle import SCALE_RANGE
+from twin.vehicle import SCALE_RANGE, parse_aero
 
 
 def test_defaults_and_perturbed():
@@ -70,6 +69,7 @@ def test_weight_and_mode_params_validation():
     st.dictionaries(
         st.sampled_from(["drag", "lift", "pitch_moment"]),
         st.floats(0.5, 1.5, allow_nan=False),
+        min_size=1,  # an empty --aero is no option at all (the commands do not parse it)
     )
 )
 def test_parse_aero_roundtrip(d):
@@ -85,11 +85,25 @@ def test_parse_aero_roundtrip(d):
         ("drag=abc", "not a number"),
         ("drag=1,drag=1.1", "twice"),
         ("lift=inf", "not finite"),
+        # the rules of the former second parser (sbo.landing.spec), now the one parser's too
+        ("lift=-1", "not positive"),
+        ("pitch_moment=0", "not positive"),
+        ("drag=nan", "not finite"),
+        ("", "at least one"),
+        (" , ", "at least one"),
     ],
 )
 def test_parse_aero_errors(text, msg):
-    with pytest.raises(ValueError, match=msg):
+    with pytest.raises(ValueError, match=msg) as exc:
         parse_aero(text)
+    assert str(exc.value).startswith("--aero: ") and "\n" not in str(exc.value)
+
+
+def test_parse_aero_strips_spaces_and_leaves_ranges_to_the_vehicle():
+    assert parse_aero(" drag = 1.1 ,, lift=0.9 ") == {"drag": 1.1, "lift": 0.9}
+    assert parse_aero("pitch_moment=3") == {"pitch_moment": 3.0}  # Vehicle refuses it
+    with pytest.raises(ValueError, match="pitch_moment"):
+        twin.Vehicle(**parse_aero("pitch_moment=3"))
 
 
 def test_import_does_not_start_jsbsim():

@@ -69,13 +69,12 @@ def build_parser() -> argparse.ArgumentParser:
 def _config(args: argparse.Namespace) -> Any:
     from alip.cli import load_iloads_arg
     from sbo.landing.montecarlo.run import MonteCarloConfig
-    from twin.cli import parse_aero
     from twin.dispersions import Dispersions
-    from twin.vehicle import Vehicle
+    from twin.vehicle import Vehicle, parse_aero
 
     iloads = load_iloads_arg(args.iloads)
     try:
-        vehicle = Vehicle(**parse_aero(args.aero))
+        vehicle = Vehicle(**(parse_aero(args.aero) if args.aero else {}))
     except ValueError as exc:  # name the flag: a scale outside the twin's range
         msg = str(exc)
         raise ValueError(msg if msg.startswith("--aero") else f"--aero: {msg}") from None
