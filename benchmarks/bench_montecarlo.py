@@ -15,13 +15,15 @@ import argparse
 import os
 import time
 
+from twin.disturbances import TURBULENCE_LEVELS
+
 os.environ.setdefault("JSBSIM_DEBUG", "0")
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--flights", type=int, default=200, help="timed flights (>= 1)")
-    ap.add_argument("--turbulence", default="moderate", choices=("light", "moderate", "severe"))
+    ap.add_argument("--turbulence", default="moderate", choices=tuple(TURBULENCE_LEVELS))
     args = ap.parse_args()
     if args.flights < 1:
         ap.error(f"--flights must be >= 1, got {args.flights}")

@@ -33,9 +33,10 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from sbo.landing.montecarlo.summary import OUTPUTS as MONTECARLO_OUTPUTS  # noqa: E402
+from sbo.landing.robust_config import RobustConfig  # noqa: E402
 from sbo.landing.spec import LANDING_OUTPUTS, LANDING_TOLERANCES, landing_objective  # noqa: E402
 from sbo.problems.protocol import Outcome  # noqa: E402
-from sbo.problems.robust import RobustConfig, flight_losses, statistic_of  # noqa: E402
+from sbo.problems.robust import flight_losses, statistic_of  # noqa: E402
 from twin.version import source_state  # noqa: E402
 
 ENV = dict(os.environ, OMP_NUM_THREADS="1", MKL_NUM_THREADS="1")

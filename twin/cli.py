@@ -61,7 +61,7 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-slosh", action="store_true", help="no propellant slosh")
     p.add_argument("--wind", type=float, default=0.0, help="headwind, kt (negative = tailwind)")
     p.add_argument("--crosswind", type=float, default=0.0, help="crosswind from the left, kt")
-    p.add_argument("--turbulence", default="none", choices=sorted(TURBULENCE_LEVELS))
+    p.add_argument("--turbulence", default="none", choices=tuple(TURBULENCE_LEVELS))
     p.add_argument("--seed", type=int, default=0, help="turbulence seed")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--log", default=None, metavar="CSV", help="write the flight log")

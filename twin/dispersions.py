@@ -45,19 +45,16 @@ from twin.dispersion_sources import (
     DispersionsError,
     Source,
 )
-from twin.disturbances import TURBULENCE_SEEDS, Disturbances, Gust, SensorErrors
+from twin.disturbances import TURBULENCE_LEVELS, TURBULENCE_SEEDS, Disturbances, Gust, SensorErrors
 from twin.vehicle import Vehicle
 
 __all__ = [
-    "TURBULENCE_CHOICES",
     "Dispersions",
     "DispersionsError",
     "Draw",
     "Source",
     "flight_inputs",
 ]
-
-TURBULENCE_CHOICES = ("none", "light", "moderate", "severe")
 
 
 @dataclass(frozen=True)
@@ -140,9 +137,10 @@ class Dispersions:
                     "(clip bounds) inside it"
                 )
         object.__setattr__(self, "sources", merged)
-        if self.turbulence not in TURBULENCE_CHOICES:
+        levels = tuple(TURBULENCE_LEVELS)
+        if self.turbulence not in levels:  # (a tuple: an unhashable value is refused too)
             raise DispersionsError(
-                f"dispersions.turbulence={self.turbulence!r}: use one of {TURBULENCE_CHOICES}"
+                f"dispersions.turbulence={self.turbulence!r}: use one of {levels}"
             )
 
     # ------------------------------------------------------------------ constructors

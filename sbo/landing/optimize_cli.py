@@ -17,11 +17,13 @@ one-line message. TOML layout (every section and key optional; unknown keys are 
     [problem]    for run.problem = "module:function" or "cmd:<command>": inputs, outputs, nominal,
                  ... (passed to :func:`sbo.problems.load_problem`)
     [robust]     n, seed, statistic, beta, k, failure_loss, surrogate, turbulence, dispersions
-                 (a file name or a table); landing problem only (:class:`sbo.problems.robust.RobustConfig`)
+                 (a file name or a table); landing problem only
+                 (:class:`sbo.landing.robust_config.RobustConfig`)
 
 ``--robust N`` (or a ``[robust]`` table) scores every query over N dispersed flights
 (docs/robust.md); ``--robust N`` overrides ``robust.n``. A robust run's initial design defaults
-to :data:`sbo.problems.robust.ROBUST_N_INITIAL` (100) points instead of 400, as each costs N flights.
+to :data:`sbo.landing.robust_config.ROBUST_N_INITIAL` (100) points instead of 400, as each costs
+N flights.
 """
 
 from __future__ import annotations
@@ -44,7 +46,7 @@ from sbo.config import (
     TuningConfig,
     from_dict,
 )
-from sbo.problems.robust import ROBUST_N_INITIAL, RobustConfig
+from sbo.landing.robust_config import ROBUST_N_INITIAL, RobustConfig
 
 __all__ = ["RunPlan", "build_parser", "parse"]
 

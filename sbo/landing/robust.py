@@ -25,6 +25,7 @@ import numpy as np
 
 from sbo.config import ConfigError
 from sbo.landing.problem import LandingProblem, build_landing_problem
+from sbo.landing.robust_config import RobustConfig
 from sbo.landing.spec import (
     LANDING_FAILURE_STATUSES,
     LANDING_OUTPUTS,
@@ -33,7 +34,7 @@ from sbo.landing.spec import (
 )
 from sbo.objective import Objective
 from sbo.problems.protocol import Outcome
-from sbo.problems.robust import RobustConfig, aggregate, robust_objective, robust_output_names
+from sbo.problems.robust import aggregate, robust_objective, robust_output_names
 
 __all__ = [
     "DispersedFlight",

@@ -1,55 +1,55 @@
-"""Robust design: one statistic of the per-flight losses of N dispersed flights of a query.
+"""Robust design: one statistic of the per-member losses of N random draws of a query.
 
-A robust query flies the same inputs through N dispersion draws (common random numbers: draws
-``0 .. N-1`` of one seed for every query, so differences between queries come from the inputs).
-Each flight has the problem's ordinary loss (the landing objective of one flight); the query's
-**robust loss** is one statistic of those N losses (:data:`STATISTICS`):
+A robust query evaluates the same inputs under N random draws, its **members** (common random
+numbers: draws ``0 .. N-1`` of one seed for every query, so differences between queries come
+from the inputs). Each member has the problem's ordinary loss (the objective of one
+evaluation); the query's **robust loss** is one statistic of those N losses
+(:data:`STATISTICS`):
 
 * ``mean``: the mean loss;
 * ``mean_std``: mean + ``k`` x the standard deviation (population, ``ddof = 0``, so N = 1 gives
   the mean);
 * ``cvar`` (default): the conditional value at risk at level ``beta``, the mean of the worst
-  ``(1 - beta)`` share of the flights (Rockafellar-Uryasev; when ``(1 - beta) N`` is not an
-  integer the boundary flight counts with its fraction, so N = 1 gives that flight's loss);
-* ``exceedance``: the share of flights that failed or left the goal tolerances.
+  ``(1 - beta)`` share of the members (Rockafellar-Uryasev; when ``(1 - beta) N`` is not an
+  integer the boundary member counts with its fraction, so N = 1 gives that member's loss);
+* ``exceedance``: the share of members that failed or left the goal tolerances.
 
-**A failed flight is the worst case.** Its loss is ``max(failure_loss, L_max + 1)``, where
-``L_max`` is the largest loss of the query's own landed flights and ``failure_loss`` (default 10)
-is about the loss of a landing at the structural sink-rate limit (9.6 ft/s: 2 x 7.6 / 0.5 / 3 =
-10.1). It depends only on the query's own flights, so it is deterministic and the same on
-resume, and it is never below any landed flight of that query. For ``exceedance`` a failure
-counts as one exceedance. A query all of whose flights fail is a failed query (status: the most
-frequent failure of its flights), handled by the loop's failure policy like any failure.
+**A failed member is the worst case.** Its loss is ``max(failure_loss, L_max + 1)``, where
+``L_max`` is the largest loss of the query's own successful members and ``failure_loss`` is a
+floor the application chooses (about the loss of its worst acceptable outcome). It depends
+only on the query's own members, so it is deterministic and the same on resume, and it is never
+below any successful member of that query. For ``exceedance`` a failure counts as one
+exceedance. A query all of whose members fail is a failed query (status: the most frequent
+failure of its members), handled by the loop's failure policy like any failure.
 
 What the surrogate learns (:data:`TARGETS`): ``loss`` (default), the scalar robust loss; or
-``stats``, the robust loss plus the mean and standard deviation of every output over the landed
-flights, as auxiliary outputs of the same network (their objective weight is 0, so the search
-and the ranking of queries use the robust loss alone). docs/robust.md has the measurement behind
-the default.
+``stats``, the robust loss plus the mean and standard deviation of every output over the
+successful members, as auxiliary outputs of the same network (their objective weight is 0, so
+the search and the ranking of queries use the robust loss alone). docs/robust.md has the
+measurement behind the default.
 
-Pure functions and a validated :class:`RobustConfig`; nothing here knows the landing problem.
+Pure functions of the members' outcomes; the settings of :func:`aggregate` are any object with
+the attributes of :class:`RobustScoring` (an application's validated config). Nothing here knows
+the application.
 """
 
 from __future__ import annotations
 
 import math
 from collections import Counter
-from collections.abc import Mapping, Sequence
-from dataclasses import asdict, dataclass, field
-from typing import Any
+from collections.abc import Sequence
+from typing import Protocol
 
 import numpy as np
 
-from sbo.config import ConfigError
 from sbo.objective import Objective
 from sbo.problems.protocol import Outcome
 
 __all__ = [
     "ROBUST_LOSS",
-    "ROBUST_N_INITIAL",
     "STATISTICS",
     "TARGETS",
-    "RobustConfig",
+    "RobustScoring",
     "aggregate",
     "failure_loss_of",
     "flight_losses",
@@ -58,116 +58,44 @@ __all__ = [
     "statistic_of",
 ]
 
-#: Statistics of the per-flight losses a robust query can be scored by.
+#: Statistics of the per-member losses a robust query can be scored by.
 STATISTICS: tuple[str, ...] = ("mean", "mean_std", "cvar", "exceedance")
 #: What the surrogate learns: the scalar robust loss, or it plus per-output statistics.
 TARGETS: tuple[str, ...] = ("loss", "stats")
-#: Initial-design size of a robust run unless set (each point costs N flights; the still-air
-#: default is 400).
-ROBUST_N_INITIAL = 100
 #: Name of the robust-loss output of a robust query.
 ROBUST_LOSS = "robust_loss"
-_TURBULENCE = ("none", "light", "moderate", "severe")
 
 
-@dataclass(frozen=True)
-class RobustConfig:
-    """The ``[robust]`` table (and ``--robust N``).
+class RobustScoring(Protocol):
+    """What :func:`aggregate` reads of a robust run's settings (duck-typed).
 
     Attributes
     ----------
-    n : int
-        Dispersed flights per query (>= 1).
-    seed : int
-        Seed of the draws: every query flies draws ``(seed, 0) .. (seed, n - 1)``.
     statistic : str
-        One of :data:`STATISTICS` (default ``"cvar"``).
+        One of :data:`STATISTICS`.
     beta : float
-        CVaR level in (0, 1): the mean of the worst ``1 - beta`` share (default 0.9).
+        CVaR level in (0, 1).
     k : float
-        Sigma multiplier of ``mean_std`` (>= 0, default 2).
+        Sigma multiplier of ``mean_std`` (>= 0).
     failure_loss : float
-        Floor of a failed flight's loss (> 0, default 10; module docstring).
+        Floor of a failed member's loss (> 0; :func:`failure_loss_of`).
     surrogate : str
-        One of :data:`TARGETS` (default ``"loss"``).
-    turbulence : str
-        Turbulence level of the default dispersion set (``none``/``light``/``moderate``/
-        ``severe``; a dispersion table's own ``turbulence`` wins).
-    dispersions : str or dict
-        A dispersion TOML file, or an inline ``[robust.dispersions]`` table (empty: the default
-        set at ``turbulence``).
+        One of :data:`TARGETS`.
     """
 
-    n: int = 16
-    seed: int = 0
-    statistic: str = "cvar"
-    beta: float = 0.9
-    k: float = 2.0
-    failure_loss: float = 10.0
-    surrogate: str = "loss"
-    turbulence: str = "moderate"
-    dispersions: Any = field(default_factory=dict)
-
-    def __post_init__(self) -> None:
-        def bad(name: str, why: str) -> ConfigError:
-            return ConfigError(f"robust.{name} {why}, got {getattr(self, name)!r}")
-
-        for name in ("n", "seed"):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, int | np.integer):
-                raise bad(name, "must be an integer")
-        if self.n < 1:
-            raise bad("n", "must be >= 1 (flights per query)")
-        if self.seed < 0:
-            raise bad("seed", "must be >= 0")
-        if self.statistic not in STATISTICS:
-            raise bad("statistic", f"must be one of {', '.join(STATISTICS)}")
-        if not (0.0 < float(self.beta) < 1.0):
-            raise bad("beta", "must be in (0, 1)")
-        if not (math.isfinite(self.k) and self.k >= 0):
-            raise bad("k", "must be a finite number >= 0")
-        if not (math.isfinite(self.failure_loss) and self.failure_loss > 0):
-            raise bad("failure_loss", "must be a finite number > 0")
-        if self.surrogate not in TARGETS:
-            raise bad("surrogate", f"must be one of {', '.join(TARGETS)}")
-        if self.turbulence not in _TURBULENCE:
-            raise bad("turbulence", f"must be one of {', '.join(_TURBULENCE)}")
-        if not isinstance(self.dispersions, str | Mapping):
-            raise bad("dispersions", "must be a file name or a table")
-        for name in ("beta", "k", "failure_loss"):
-            object.__setattr__(self, name, float(getattr(self, name)))
-        object.__setattr__(self, "n", int(self.n))
-        object.__setattr__(self, "seed", int(self.seed))
-        if isinstance(self.dispersions, Mapping):
-            object.__setattr__(self, "dispersions", dict(self.dispersions))
-
-    @classmethod
-    def from_mapping(cls, table: Mapping[str, Any]) -> RobustConfig:
-        """From a ``[robust]`` table; unknown keys are a :class:`ConfigError` naming them."""
-        names = list(cls.__dataclass_fields__)
-        unknown = sorted(set(table) - set(names))
-        if unknown:
-            raise ConfigError(
-                f"unknown config key(s) {', '.join('robust.' + k for k in unknown)}; "
-                f"known: {', '.join(names)}"
-            )
-        try:
-            return cls(**dict(table))
-        except (TypeError, ValueError) as exc:
-            if isinstance(exc, ConfigError):
-                raise
-            raise ConfigError(f"robust: {exc}") from None
-
-    def to_dict(self) -> dict[str, Any]:
-        """JSON-friendly form (store fingerprints, results)."""
-        return asdict(self)
+    statistic: str
+    beta: float
+    k: float
+    failure_loss: float
+    surrogate: str
 
 
-# ------------------------------------------------------------------ per-flight losses
+# ------------------------------------------------------------------ per-member losses
 
 
 def failure_loss_of(landed: np.ndarray, floor: float) -> float:
-    """Loss of a failed flight: ``max(floor, max(landed) + 1)`` (``floor`` with none landed)."""
+    """Loss of a failed member: ``max(floor, max(landed) + 1)``, ``landed`` the losses of the
+    successful members (``floor`` if there are none)."""
     landed = np.asarray(landed, dtype=float)
     return float(floor) if landed.size == 0 else max(float(floor), float(landed.max()) + 1.0)
 
@@ -178,10 +106,10 @@ def flight_losses(
     tolerances: Sequence[float] | None,
     failure_loss: float,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Per-flight ``(losses, failed, exceeded)``, each shape (N,).
+    """Per-member ``(losses, failed, exceeded)``, each shape (N,), of a query's N members.
 
-    ``losses`` has the failure loss (:func:`failure_loss_of`) for failed flights; ``exceeded`` is
-    true for a failed flight or one with any ``|y - target| > tolerance``.
+    ``losses`` has the failure loss (:func:`failure_loss_of`) for failed members; ``exceeded`` is
+    true for a failed member or one with any ``|y - target| > tolerance``.
     """
     failed = np.array([not o.ok for o in outcomes], dtype=bool)
     raw = np.array([objective(np.asarray(o.y)) if o.ok else math.nan for o in outcomes], float)
@@ -197,7 +125,7 @@ def flight_losses(
 
 def _cvar(losses: np.ndarray, beta: float) -> float:
     worst = np.sort(losses)[::-1]
-    m = round((1.0 - beta) * len(worst), 9)  # tail mass in flights (rounded: 0.1 * 10 == 1)
+    m = round((1.0 - beta) * len(worst), 9)  # tail mass in members (rounded: 0.1 * 10 == 1)
     whole = int(math.floor(m))
     total = float(worst[:whole].sum())
     if m > whole:
@@ -208,7 +136,7 @@ def _cvar(losses: np.ndarray, beta: float) -> float:
 def statistic_of(
     losses: np.ndarray, exceeded: np.ndarray, statistic: str, beta: float = 0.9, k: float = 2.0
 ) -> float:
-    """The robust loss of one query from its per-flight ``losses`` and ``exceeded`` flags."""
+    """The robust loss of one query from its per-member ``losses`` and ``exceeded`` flags."""
     losses = np.asarray(losses, dtype=float)
     if losses.size == 0:
         raise ValueError("a robust statistic needs at least one flight")
@@ -250,9 +178,12 @@ def aggregate(
     outcomes: Sequence[Outcome],
     objective: Objective,
     tolerances: Sequence[float] | None,
-    config: RobustConfig,
+    config: RobustScoring,
 ) -> Outcome:
-    """The outcome of a robust query from its flights' outcomes (in draw order)."""
+    """The outcome of a robust query from its members' outcomes (in draw order).
+
+    ``config`` gives the statistic and the failure-loss floor (:class:`RobustScoring`).
+    """
     outcomes = list(outcomes)
     wall = float(sum(o.wall_s for o in outcomes))
     losses, failed, exceeded = flight_losses(outcomes, objective, tolerances, config.failure_loss)

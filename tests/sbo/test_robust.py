@@ -11,12 +11,12 @@ import pytest
 from sbo.config import ConfigError
 from sbo.evaluators import SerialEvaluator, Task
 from sbo.evaluators.expansion import ExpandingEvaluator, is_expanded, member_run_id
+from sbo.landing.robust_config import RobustConfig
 from sbo.landing.spec import LANDING_OUTPUTS, LANDING_TOLERANCES, landing_objective
 from sbo.objective import Objective
 from sbo.optimize import main
 from sbo.problems.protocol import Outcome
 from sbo.problems.robust import (
-    RobustConfig,
     aggregate,
     failure_loss_of,
     flight_losses,
@@ -286,3 +286,37 @@ def test_plain_problems_pass_through():
     ev = ExpandingEvaluator(SerialEvaluator(), Store(MEMORY))
     ((task, out),) = list(ev.run(p, [Task("nominal", p.bounds.mean(axis=1))]))
     assert out.ok and len(ev.store) == 0
+
+
+# ------------------------------------------------------------------ one source of the levels
+
+
+def test_the_turbulence_levels_are_the_twins():
+    from sbo.landing.montecarlo.cli import build_parser as montecarlo_parser
+    from twin.cli import _build_parser as twin_parser
+    from twin.disturbances import TURBULENCE_LEVELS
+
+    levels = ("none", "light", "moderate", "severe")
+    assert tuple(TURBULENCE_LEVELS) == levels  # the order of every help text
+    for parser in (montecarlo_parser(), twin_parser()):
+        (action,) = [a for a in parser._actions if a.dest == "turbulence"]
+        assert tuple(action.choices) == levels
+    for level in levels:
+        assert RobustConfig(turbulence=level).turbulence == level
+    with pytest.raises(ConfigError, match="robust.turbulence must be one of none, light"):
+        RobustConfig(turbulence="storm")
+    with pytest.raises(ConfigError, match="robust.turbulence"):
+        RobustConfig(turbulence={})  # an unhashable TOML value, refused by name
+
+
+def test_robust_config_serialises_as_before():
+    """``to_dict`` goes into fingerprints and results.json: its bytes must not change."""
+    import json
+
+    text = json.dumps(RobustConfig(n=3).to_dict(), sort_keys=False)
+    assert text == (
+        '{"n": 3, "seed": 0, "statistic": "cvar", "beta": 0.9, "k": 2.0, "failure_loss": 10.0, '
+        '"surrogate": "loss", "turbulence": "moderate", "dispersions": {}}'
+    )
+    with pytest.raises(ConfigError, match=r"robust\.seed must be an integer in \[0, 2\*\*31\)"):
+        RobustConfig(seed=2**31)

@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 from sbo.landing import LandingProblem, RobustLandingProblem, landing_objective
-from sbo.problems.robust import RobustConfig
+from sbo.landing.robust_config import RobustConfig
 
 twin = pytest.importorskip("twin")
 from twin.dispersions import Dispersions  # noqa: E402

@@ -14,6 +14,8 @@ import time
 from pathlib import Path
 from typing import Any
 
+from twin.disturbances import TURBULENCE_LEVELS
+
 __all__ = ["main"]
 
 PROG = "python -m sbo.montecarlo"
@@ -53,7 +55,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--turbulence",
         default=None,
-        choices=("none", "light", "moderate", "severe"),
+        choices=tuple(TURBULENCE_LEVELS),
         help="turbulence level at full MIL-spec intensity (default: the file's, else moderate)",
     )
     p.add_argument("--seed", type=_seed, default=0, help="seed of the draws (default 0)")
