@@ -6,20 +6,17 @@ names the field and the allowed range).
 
 from __future__ import annotations
 
-import argparse
 import json
 import sys
 from pathlib import Path
 
 from alip.errors import ILoadsError, InfeasibleILoads
 from alip.iloads import ILoads
+from cli_common import OneLineParser, fail
 
 __all__ = ["main", "load_iloads_arg"]
 
-
-class _Parser(argparse.ArgumentParser):
-    def error(self, message: str) -> None:  # one line, exit 2
-        self.exit(2, f"{self.prog}: error: {message}\n")
+PROG = "python -m alip"
 
 
 def load_iloads_arg(value: str) -> ILoads:
@@ -84,8 +81,8 @@ def _table(ref) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = _Parser(
-        prog="python -m alip", description="Solve an approach-and-landing reference trajectory."
+    parser = OneLineParser(
+        prog=PROG, description="Solve an approach-and-landing reference trajectory."
     )
     parser.add_argument(
         "--iloads", default="nominal", help="'nominal' or a JSON/TOML file (partial files allowed)"
@@ -97,8 +94,7 @@ def main(argv: list[str] | None = None) -> int:
         iloads = load_iloads_arg(args.iloads)
         plot_path = _writable_target(args.plot, "--plot") if args.plot else None
     except ILoadsError as exc:
-        print(f"python -m alip: error: {exc}", file=sys.stderr)
-        return 2
+        return fail(PROG, exc)
     from alip.solve import solve  # heavy imports only after the input is known good
 
     try:

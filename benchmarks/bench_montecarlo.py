@@ -11,22 +11,20 @@ flights per worker, draws after the timed ones), so the worker processes' start 
 
 from __future__ import annotations
 
-import argparse
 import os
 import time
 
+from cli_common import OneLineParser, positive_int
 from twin.disturbances import TURBULENCE_LEVELS
 
 os.environ.setdefault("JSBSIM_DEBUG", "0")
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--flights", type=int, default=200, help="timed flights (>= 1)")
+    ap = OneLineParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--flights", type=positive_int, default=200, help="timed flights (>= 1)")
     ap.add_argument("--turbulence", default="moderate", choices=tuple(TURBULENCE_LEVELS))
     args = ap.parse_args()
-    if args.flights < 1:
-        ap.error(f"--flights must be >= 1, got {args.flights}")
 
     import alip
     import twin

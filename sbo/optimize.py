@@ -16,6 +16,7 @@ import sys
 from collections.abc import Sequence
 from typing import Any
 
+from cli_common import error_line, fail
 from sbo.config import ConfigError
 from sbo.landing.optimize_cli import ObjectiveSettings, RunPlan, parse
 from sbo.objective import Objective
@@ -117,31 +118,20 @@ def _check_method(plan: RunPlan, problem: Any, objective: Objective, config: Any
         raise ConfigError(str(exc)) from None
 
 
-def _open_store(plan: RunPlan, fingerprint: dict):
-    from sbo.store.store import Store, StoreError
+def _open_store(plan: RunPlan, fingerprint: dict) -> Any:
+    """The run's store (:func:`sbo.cli.open_store`; ``--overwrite`` clears this run under the run
+    lock, refused while another process runs it)."""
+    from sbo.cli import open_store
 
-    path = plan.store_path
-    if plan.resume and not path.exists():
-        raise ConfigError(f"--resume: store {path} does not exist")
-    try:
-        # --overwrite clears this run under the run lock (refused while another process runs it)
-        store = Store(
-            path,
-            run_id=plan.run.run_id,
-            fingerprint=fingerprint,
-            create=not plan.resume,
-            overwrite=plan.overwrite,
-        )
-    except StoreError as exc:
-        raise ConfigError(str(exc).splitlines()[0] if str(exc) else type(exc).__name__) from None
-    if not plan.resume and len(store) > 0:
-        n = len(store)
-        store.close()
-        raise ConfigError(
-            f"store {path} already holds {n} evaluations of run {plan.run.run_id!r}; "
-            "pass --resume to continue it or --overwrite to start over"
-        )
-    return store
+    return open_store(
+        plan.store_path,
+        run_id=plan.run.run_id,
+        fingerprint=fingerprint,
+        resume=plan.resume,
+        overwrite=plan.overwrite,
+        holds=f"evaluations of run {plan.run.run_id!r}",
+        instead="--overwrite to start over",
+    )
 
 
 def _expanding(plan: RunPlan, evaluator: Any, fingerprint: dict, store: Any) -> Any:
@@ -199,14 +189,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                 f"stop.tolerances name unknown outputs {unknown}; known: {problem.output_names}"
             )
         _check_method(plan, problem, objective, loop_cfg)
-        from sbo.evaluators import EvaluatorError, make_evaluator
-
-        try:
-            evaluator = make_evaluator(
-                plan.run.workers, plan.run.dask or None, plan.run.timeout_s or None
-            )
-        except EvaluatorError as exc:
-            raise ConfigError(str(exc)) from None
+        evaluator = plan.run.evaluator_options().open()
         try:
             plan.out_dir.mkdir(parents=True, exist_ok=True)
             fingerprint = _fingerprint(problem, objective, plan)
@@ -217,8 +200,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             evaluator.close()
             raise
     except (ConfigError, OSError) as exc:
-        print(f"{prog}: error: {exc}", file=sys.stderr)
-        return 2
+        return fail(prog, exc)
 
     from sbo.methods import make_method
     from sbo.report.live import RefreshingEvaluator
@@ -260,13 +242,10 @@ def main(argv: Sequence[str] | None = None) -> int:
                 export.export_parquet(store, out / "evaluations.parquet")
             report = live.refresh(result, running=False)
     except (StoreError, OSError) as exc:  # e.g. disk full mid-run: what is stored is kept
-        first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-        print(
-            f"{prog}: error: {first}; the store keeps every finished evaluation, continue "
-            "with --resume",
-            file=sys.stderr,
+        first = error_line(exc)
+        return fail(
+            prog, f"{first}; the store keeps every finished evaluation, continue with --resume", 1
         )
-        return 1
     finally:
         live.close()
         evaluator.close()

@@ -24,6 +24,9 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from cli_common import OneLineParser, integer  # noqa: E402
+from sbo.cli import EvaluatorOptions  # noqa: E402
+from sbo.config import ConfigError  # noqa: E402
 from sbo.landing.studies import (  # noqa: E402
     ANALYSES,
     StudyConfig,
@@ -35,11 +38,11 @@ from sbo.landing.studies import (  # noqa: E402
 
 
 def parse(argv: list[str] | None) -> argparse.Namespace:
-    ap = argparse.ArgumentParser(prog="studies.py", description=__doc__.splitlines()[0])
+    ap = OneLineParser(prog="studies.py", description=__doc__.splitlines()[0])
     ap.add_argument("--smoke", action="store_true", help="tiny budgets (seconds)")
     ap.add_argument("--out", type=Path, help="output directory of the JSON, CSV and PNG files")
     ap.add_argument("--only", default="", help=f"comma-separated analyses: {', '.join(ANALYSES)}")
-    ap.add_argument("--workers", type=int, default=2, help="parallel simulations (default 2)")
+    ap.add_argument("--workers", type=integer, default=2, help="parallel simulations (default 2)")
     ap.add_argument("--quiet", action="store_true", help="no progress bars")
     ap.add_argument("--store", type=Path, help="SQLite store of the simulations")
     ap.add_argument("--results", type=Path, help="markdown file whose studies section is replaced")
@@ -49,8 +52,10 @@ def parse(argv: list[str] | None) -> argparse.Namespace:
     )
     ap.add_argument("--problem", choices=("landing", "landing-like"), default="landing")
     args = ap.parse_args(argv)
-    if args.workers < 1:
-        ap.error(f"--workers must be >= 1, got {args.workers}")
+    try:
+        EvaluatorOptions(args.workers)  # the one --workers rule of the engine's commands
+    except ConfigError as exc:
+        ap.error(str(exc))
     args.only = [s.strip() for s in args.only.split(",") if s.strip()]
     unknown = [s for s in args.only if s not in ANALYSES]
     if unknown:

@@ -8,19 +8,16 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 from pathlib import Path
 from typing import Any
 
+from cli_common import OneLineParser, fail, integer
 from twin.disturbances import TURBULENCE_LEVELS, Disturbances
 from twin.vehicle import Vehicle, parse_aero
 
 __all__ = ["main"]
 
-
-class _Parser(argparse.ArgumentParser):
-    def error(self, message: str) -> None:  # one line, exit 2
-        self.exit(2, f"{self.prog}: error: {message}\n")
+PROG = "python -m twin"
 
 
 def _table(ref: Any, td: Any) -> str:
@@ -51,7 +48,7 @@ def _table(ref: Any, td: Any) -> str:
 
 
 def _build_parser() -> argparse.ArgumentParser:
-    p = _Parser(prog="python -m twin", description=__doc__.splitlines()[0])
+    p = OneLineParser(prog=PROG, description=__doc__.splitlines()[0])
     p.add_argument("--iloads", default="nominal", help="'nominal' or a JSON/TOML i-load file")
     p.add_argument(
         "--aero", default="", help="aero scales, e.g. drag=1.11,lift=0.99,pitch_moment=1.13"
@@ -62,7 +59,7 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("--wind", type=float, default=0.0, help="headwind, kt (negative = tailwind)")
     p.add_argument("--crosswind", type=float, default=0.0, help="crosswind from the left, kt")
     p.add_argument("--turbulence", default="none", choices=tuple(TURBULENCE_LEVELS))
-    p.add_argument("--seed", type=int, default=0, help="turbulence seed")
+    p.add_argument("--seed", type=integer, default=0, help="turbulence seed, 0 .. 2**31 - 3")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--log", default=None, metavar="CSV", help="write the flight log")
     p.add_argument(
@@ -97,8 +94,7 @@ def main(argv: list[str] | None = None) -> int:
         _check_target(args.log, "--log")
         _check_target(args.plot, "--plot")
     except (ValueError, OSError) as exc:
-        print(f"python -m twin: error: {exc}", file=sys.stderr)
-        return 2
+        return fail(PROG, exc)
     try:
         ref = alip.solve(iloads, vehicle=vehicle.planning_data())
     except alip.InfeasibleILoads as exc:

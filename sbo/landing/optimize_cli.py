@@ -24,18 +24,29 @@ one-line message. TOML layout (every section and key optional; unknown keys are 
 (docs/robust.md); ``--robust N`` overrides ``robust.n``. A robust run's initial design defaults
 to :data:`sbo.landing.robust_config.ROBUST_N_INITIAL` (100) points instead of 400, as each costs
 N flights.
+
+A flag and its config key are checked once, by the dataclass that holds the value (a flag is
+read as an integer, its range is the dataclass's): :class:`RunSettings` (``--workers`` and
+``--dask`` through :class:`sbo.cli.EvaluatorOptions`, ``--seed`` by
+:func:`sbo.config.check_seed`, ``--timeout``), :class:`~sbo.config.LoopConfig` (``--initial``,
+``--iterations``), :class:`~sbo.config.SearchConfig` (``--starts``, ``--steps``),
+:class:`~sbo.config.TuningConfig` (``--trials``), :class:`RobustConfig` (``--robust``) and the
+ensemble's options (``--batch``).
 """
 
 from __future__ import annotations
 
 import argparse
 import dataclasses
+import math
 import tomllib
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from cli_common import OneLineParser, integer
+from sbo.cli import EvaluatorOptions, add_evaluator_options, add_seed_option
 from sbo.config import (
     ConfigError,
     HyperParams,
@@ -44,6 +55,7 @@ from sbo.config import (
     StopConfig,
     TrainConfig,
     TuningConfig,
+    check_seed,
     from_dict,
 )
 from sbo.landing.robust_config import ROBUST_N_INITIAL, RobustConfig
@@ -84,12 +96,16 @@ class RunSettings:
     def __post_init__(self) -> None:
         if not self.problem:
             raise ConfigError("run.problem must not be empty")
-        if self.workers < 1:
-            raise ConfigError(f"--workers must be >= 1, got {self.workers}")
-        if self.timeout_s < 0:
-            raise ConfigError(f"--timeout must be >= 0 s, got {self.timeout_s}")
-        if self.seed < 0:
-            raise ConfigError(f"--seed must be >= 0, got {self.seed}")
+        if not (math.isfinite(self.timeout_s) and self.timeout_s >= 0):
+            raise ConfigError(
+                f"--timeout must be a finite number >= 0 s (0: none), got {self.timeout_s}"
+            )
+        self.evaluator_options()  # --workers, --dask
+        check_seed(self.seed, "--seed")
+
+    def evaluator_options(self) -> EvaluatorOptions:
+        """``workers``, ``dask`` and ``timeout_s`` (``""`` and 0: none) as checked options."""
+        return EvaluatorOptions(self.workers, self.dask or None, self.timeout_s or None)
 
 
 @dataclass(frozen=True)
@@ -124,19 +140,9 @@ class RunPlan:
         return Path(self.run.store) if self.run.store else self.out_dir / "store.sqlite"
 
 
-def _positive_int(text: str) -> int:
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
-    if v < 0:
-        raise argparse.ArgumentTypeError(f"{text!r} must be >= 0")
-    return v
-
-
 def build_parser() -> argparse.ArgumentParser:
-    """The argparse parser (argparse errors exit 2)."""
-    p = argparse.ArgumentParser(
+    """The argparse parser (argparse errors: one line, exit 2)."""
+    p = OneLineParser(
         prog="python -m sbo.optimize",
         description="Surrogate-based optimisation of a black-box simulation (default: the landing "
         "problem, i-loads -> ALIP -> digital twin). Writes store.sqlite, results.json, report.md "
@@ -159,18 +165,17 @@ def build_parser() -> argparse.ArgumentParser:
     )
     a(
         "--batch",
-        type=_positive_int,
+        type=integer,
         metavar="Q",
         help="--method ensemble: queries per iteration, evaluated in parallel (default 1; "
         "sets [method] batch; --iterations counts iterations of Q queries)",
     )
-    a("--initial", type=_positive_int, metavar="N", help="initial Sobol design size (default 400)")
-    a("--iterations", type=_positive_int, metavar="N", help="max surrogate iterations (default 30)")
-    a("--starts", type=_positive_int, metavar="N", help="search start vectors (default 100)")
-    a("--steps", type=_positive_int, metavar="N", help="search SGD steps (default 500)")
-    a("--trials", type=_positive_int, metavar="N", help="Optuna trials (default 16; 0 = no tuning)")
-    a("--workers", type=_positive_int, metavar="N", help="parallel simulations (default 1)")
-    a("--dask", metavar="ADDRESS", help="Dask scheduler address, or 'local' for a LocalCluster")
+    a("--initial", type=integer, metavar="N", help="initial Sobol design size (default 400)")
+    a("--iterations", type=integer, metavar="N", help="max surrogate iterations (default 30)")
+    a("--starts", type=integer, metavar="N", help="search start vectors (default 100)")
+    a("--steps", type=integer, metavar="N", help="search SGD steps (default 500)")
+    a("--trials", type=integer, metavar="N", help="Optuna trials (default 16; 0 = no tuning)")
+    add_evaluator_options(p, workers=None)
     a("--timeout", type=float, metavar="S", help="per-simulation timeout, s (default none)")
     a("--store", metavar="FILE", help="SQLite store (default OUT/store.sqlite)")
     a("--run-id", metavar="ID", help="run id inside the store (default 'default')")
@@ -183,13 +188,13 @@ def build_parser() -> argparse.ArgumentParser:
     )
     a(
         "--robust",
-        type=_positive_int,
+        type=integer,
         metavar="N",
         help="robust design: score every query over N dispersed flights (CVaR 90 %% of the "
         "per-flight landing loss by default; [robust] in the config sets the rest; the "
         "initial design defaults to 100 points)",
     )
-    a("--seed", type=_positive_int, metavar="N", help="root seed (default 0)")
+    add_seed_option(p, default=None, help="root seed, 0 .. 2**31 - 1 (default 0)")
     a("--out", metavar="DIR", help="output directory (default runs/sbo)")
     a("--quiet", action="store_true", help="no progress bars")
     return p
@@ -284,9 +289,7 @@ def parse(argv: Sequence[str] | None = None) -> RunPlan:
     if args.batch is not None:
         if run.method != "ensemble":
             raise ConfigError(f"--batch applies to --method ensemble, not {run.method!r}")
-        if args.batch < 1:
-            raise ConfigError(f"--batch must be >= 1, got {args.batch}")
-        method_options["batch"] = args.batch
+        method_options["batch"] = args.batch  # its range: the ensemble's options
     return RunPlan(
         run=run,
         loop=loop,

@@ -103,11 +103,53 @@ def test_bad_config_exits_2_with_message(tmp_path, capsys, extra, toml, message)
     assert message in err and err.count("\n") == 1, err
 
 
-@pytest.mark.parametrize("argv", [["--initial", "x"], ["--bogus"], ["--seed", "-1"]])
-def test_bad_flags_exit_2(argv):
-    with pytest.raises(SystemExit) as exc:
-        main(argv)
-    assert exc.value.code == 2
+def _exit_code(argv):
+    """The exit code of ``main(argv)``: argparse's SystemExit or the returned code."""
+    try:
+        return main(argv)
+    except SystemExit as exc:
+        return exc.code
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["--initial", "x"],
+        ["--bogus"],
+        ["--seed", "-1"],  # a range: checked by RunSettings (a returned 2, not argparse's exit)
+        ["--seed", str(2**31)],
+        ["--workers", "0"],
+        ["--workers", "-2"],  # was argparse's '>= 0' rule, now the one '>= 1' rule
+        ["--method", "ensemble", "--batch", "0"],
+        ["--method", "ensemble", "--batch", "-1"],
+    ],
+)
+def test_bad_flags_exit_2(argv, capsys):
+    assert _exit_code(argv) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1, err
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["--workers", "0"], "--workers must be >= 1, got 0"),
+        (["--workers", "-2"], "--workers must be >= 1, got -2"),
+        (["--workers", "two"], "argument --workers: 'two' is not an integer"),
+        (["--seed", "-1"], "--seed must be an integer in [0, 2**31), got -1"),
+        (["--seed", str(2**31)], "--seed must be an integer in [0, 2**31), got 2147483648"),
+        (["--method", "ensemble", "--batch", "-1"], "--batch / method.batch must be in 1..256"),
+        (["--initial", "-1"], "loop.n_initial must be >= 2, got -1"),
+        (["--starts", "0"], "search.starts must be >= 1, got 0"),
+        (["--steps", "-1"], "search.steps must be >= 0, got -1"),
+        (["--trials", "-1"], "tuning.n_trials must be >= 0, got -1"),
+    ],
+)
+def test_each_flag_is_checked_once_with_one_rule(tmp_path, capsys, argv, message):
+    assert _exit_code([*FAST, "--out", str(tmp_path / "o"), *argv]) == 2
+    err = capsys.readouterr().err
+    assert message in err and len(err.strip().splitlines()) == 1, err
+    assert not (tmp_path / "o").exists()
 
 
 def test_config_file_sets_values(tmp_path):

@@ -14,6 +14,8 @@ import time
 from pathlib import Path
 from typing import Any
 
+from cli_common import OneLineParser, error_line, fail, positive_int
+from sbo.cli import add_evaluator_options, add_seed_option
 from twin.disturbances import TURBULENCE_LEVELS
 
 __all__ = ["main"]
@@ -21,36 +23,11 @@ __all__ = ["main"]
 PROG = "python -m sbo.montecarlo"
 
 
-class _Parser(argparse.ArgumentParser):
-    def error(self, message: str) -> None:  # one line, exit 2
-        self.exit(2, f"{self.prog}: error: {message}\n")
-
-
-def _positive_int(text: str) -> int:
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
-    if v < 1:
-        raise argparse.ArgumentTypeError(f"must be >= 1, got {v}")
-    return v
-
-
-def _seed(text: str) -> int:
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
-    if not 0 <= v < 2**31:
-        raise argparse.ArgumentTypeError(f"must be in [0, 2**31), got {v}")
-    return v
-
-
 def build_parser() -> argparse.ArgumentParser:
-    p = _Parser(prog=PROG, description=__doc__.split("\n\n")[0])
+    p = OneLineParser(prog=PROG, description=__doc__.split("\n\n")[0])
     p.add_argument("--iloads", default="nominal", help="'nominal' or a JSON/TOML i-load file")
     p.add_argument("--aero", default="", help="aero scales, e.g. drag=1.11,lift=0.99")
-    p.add_argument("--n", type=_positive_int, default=1000, help="flights (default 1000)")
+    p.add_argument("--n", type=positive_int, default=1000, help="flights (default 1000)")
     p.add_argument("--dispersions", default=None, metavar="TOML", help="dispersion file")
     p.add_argument(
         "--turbulence",
@@ -58,9 +35,8 @@ def build_parser() -> argparse.ArgumentParser:
         choices=tuple(TURBULENCE_LEVELS),
         help="turbulence level at full MIL-spec intensity (default: the file's, else moderate)",
     )
-    p.add_argument("--seed", type=_seed, default=0, help="seed of the draws (default 0)")
-    p.add_argument("--workers", type=_positive_int, default=1, help="worker processes")
-    p.add_argument("--dask", default=None, metavar="ADDRESS", help="Dask scheduler or 'local'")
+    add_seed_option(p, default=0, help="seed of the draws, 0 .. 2**31 - 1 (default 0)")
+    add_evaluator_options(p, workers=1)
     p.add_argument("--timeout", type=float, default=None, metavar="S", help="per-flight timeout")
     p.add_argument("--out", default="runs/montecarlo", help="output directory")
     p.add_argument("--resume", action="store_true", help="continue the run in --out")
@@ -70,10 +46,12 @@ def build_parser() -> argparse.ArgumentParser:
 
 def _config(args: argparse.Namespace) -> Any:
     from alip.cli import load_iloads_arg
+    from sbo.config import check_seed
     from sbo.landing.montecarlo.run import MonteCarloConfig
     from twin.dispersions import Dispersions
     from twin.vehicle import Vehicle, parse_aero
 
+    seed = check_seed(args.seed, "--seed")
     iloads = load_iloads_arg(args.iloads)
     try:
         vehicle = Vehicle(**(parse_aero(args.aero) if args.aero else {}))
@@ -86,26 +64,22 @@ def _config(args: argparse.Namespace) -> Any:
     if args.turbulence is not None:
         dispersions = Dispersions(sources=dispersions.sources, turbulence=args.turbulence)
     return MonteCarloConfig(
-        iloads=iloads, vehicle=vehicle, dispersions=dispersions, n=args.n, seed=args.seed
+        iloads=iloads, vehicle=vehicle, dispersions=dispersions, n=args.n, seed=seed
     )
 
 
 def _open_store(config: Any, problem: Any, out: Path, resume: bool) -> Any:
+    from sbo.cli import open_store
     from sbo.landing.montecarlo.run import RUN_ID
-    from sbo.store.store import Store
 
-    path = out / "store.sqlite"
-    if resume and not path.exists():
-        raise ValueError(f"--resume: store {path} does not exist")
-    store = Store(path, run_id=RUN_ID, fingerprint=config.fingerprint(problem), create=not resume)
-    if not resume and len(store) > 0:
-        n = len(store)
-        store.close()
-        raise ValueError(
-            f"store {path} already holds {n} flights; pass --resume to continue it or use "
-            "another --out"
-        )
-    return store
+    return open_store(
+        out / "store.sqlite",
+        run_id=RUN_ID,
+        fingerprint=config.fingerprint(problem),
+        resume=resume,
+        holds="flights",
+        instead="use another --out",
+    )
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -113,13 +87,15 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     from alip import InfeasibleILoads, solve
     from alip.errors import ILoadsError
-    from sbo.evaluators import EvaluatorError, make_evaluator
+    from sbo.cli import EvaluatorOptions
+    from sbo.evaluators import EvaluatorError
     from sbo.landing.montecarlo.problem import DispersedLanding
     from sbo.store.errors import StoreError
     from twin.dispersions import DispersionsError
 
     out = Path(args.out)
     try:
+        options = EvaluatorOptions(args.workers, args.dask, args.timeout)
         config = _config(args)
         try:
             reference = solve(config.iloads)
@@ -129,16 +105,14 @@ def main(argv: list[str] | None = None) -> int:
             reference, config.vehicle, config.dispersions, config.seed, config.n, config.runway
         )
         out.mkdir(parents=True, exist_ok=True)
-        evaluator = make_evaluator(args.workers, args.dask, args.timeout)
+        evaluator = options.open()
         try:
             store = _open_store(config, problem, out, args.resume)
         except BaseException:
             evaluator.close()
             raise
     except (ValueError, ILoadsError, DispersionsError, EvaluatorError, StoreError, OSError) as exc:
-        first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-        print(f"{PROG}: error: {first}", file=sys.stderr)
-        return 2
+        return fail(PROG, exc)
     return _fly(args, config, reference, store, evaluator, out)
 
 
@@ -175,12 +149,8 @@ def _fly(args: Any, config: Any, reference: Any, store: Any, evaluator: Any, out
             finally:
                 bar.close()
     except (StoreError, OSError) as exc:
-        first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-        print(
-            f"{PROG}: error: {first}; finished flights are stored, continue with --resume",
-            file=sys.stderr,
-        )
-        return 1
+        first = error_line(exc)
+        return fail(PROG, f"{first}; finished flights are stored, continue with --resume", 1)
     finally:
         evaluator.close()
     summary = write_summary(
