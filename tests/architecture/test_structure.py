@@ -1,6 +1,7 @@
 """The package structure the project promises (README, "Architecture"; docs/INTERFACES.md).
 
-Four layers, bottom to top, each importing only from the layers below it:
+Four layers, bottom to top, each importing only from the layers below it (under them all,
+``cli_common``: the command lines' parser and argument types, which imports none of them):
 
 1. ``alip``: i-loads -> reference trajectory;
 2. ``twin``: flies a reference (imports ``alip``, never ``sbo``);
@@ -28,7 +29,7 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
-PACKAGES = ("alip", "twin", "sbo")
+PACKAGES = ("cli_common", "alip", "twin", "sbo")
 #: The landing application (layer 4): module-name prefixes and the two command modules.
 APPLICATION = ("sbo.landing", "sbo.optimize", "sbo.montecarlo")
 #: The engine's stages in import order: a module of one stage imports only from its own stage
@@ -181,10 +182,11 @@ def test_cycle_finder_finds_a_cycle() -> None:
 
 
 def layer_of(name: str) -> int:
-    """1 alip, 2 twin, 3 the sbo engine, 4 the landing application (module docstring)."""
+    """0 cli_common, 1 alip, 2 twin, 3 the sbo engine, 4 the landing application (module
+    docstring)."""
     if name.startswith(APPLICATION):
         return 4
-    return {"alip": 1, "twin": 2, "sbo": 3}[name.split(".")[0]]
+    return {"cli_common": 0, "alip": 1, "twin": 2, "sbo": 3}[name.split(".")[0]]
 
 
 def stage_of(name: str) -> int | None:
