@@ -1,10 +1,18 @@
-"""The landing problem: the only part of :mod:`sbo` that knows :mod:`alip` and :mod:`twin`.
+"""The landing application: everything that knows the landing, on top of the :mod:`sbo` engine.
 
-:mod:`~sbo.landing.spec` (outputs, objective, tolerances, failure kinds, ``--aero``; no alip or
-twin) <- :mod:`~sbo.landing.problem` (:class:`LandingProblem`: i-loads -> ALIP -> twin) <-
-:mod:`~sbo.landing.dispersed` (:class:`DispersedFlight`: a reference through one dispersion draw,
-for the robust problem and the Monte Carlo) <- :mod:`~sbo.landing.robust`
-(:class:`RobustLandingProblem`: the i-loads over N dispersed flights).
+The problem and its pieces: :mod:`~sbo.landing.spec` (outputs, objective, tolerances, failure
+kinds, ``--aero``; no casadi or JSBSim) <- :mod:`~sbo.landing.problem` (:class:`LandingProblem`:
+i-loads -> ALIP -> twin) and :mod:`~sbo.landing.standin` (analytic stand-ins with the same
+inputs and outputs) <- :mod:`~sbo.landing.dispersed` (:class:`DispersedFlight`: a reference
+through one dispersion draw, for the robust problem and the Monte Carlo) <-
+:mod:`~sbo.landing.robust` (:class:`RobustLandingProblem`: the i-loads over N dispersed flights;
+its ``[robust]`` table is :mod:`~sbo.landing.robust_config`).
+
+Above them: the Monte Carlo (:mod:`sbo.landing.montecarlo`, ``python -m sbo.montecarlo``), the
+paper's studies (:mod:`sbo.landing.studies`), the run report's trajectory section
+(:mod:`sbo.landing.report`) and the flags of ``python -m sbo.optimize``
+(:mod:`sbo.landing.optimize_cli`). Nothing in the engine, :mod:`twin` or :mod:`alip` imports
+this package.
 """
 
 from sbo.landing.dispersed import DispersedFlight

@@ -124,9 +124,14 @@ def test_an_infeasible_plan_is_an_outcome_and_planned_once_per_iloads():
     assert base.plans == 2
 
 
-def test_importing_the_landing_application_loads_no_twin():
-    code = "import sys, sbo.landing, sbo.landing.dispersed; print('twin' in sys.modules)"
+def test_importing_the_landing_application_loads_no_simulator():
+    """``sbo.landing`` reads the aero keys from :mod:`twin.vehicle` (the one ``--aero`` parser),
+    but importing it starts neither JSBSim nor casadi: that happens on the first flight."""
+    code = (
+        "import sys, sbo.landing, sbo.landing.dispersed; "
+        "print([m for m in ('jsbsim', 'casadi', 'alip') if m in sys.modules])"
+    )
     out = subprocess.run(
         [sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=ROOT
     )
-    assert out.stdout.strip() == "False"
+    assert out.stdout.strip() == "[]"
