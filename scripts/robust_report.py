@@ -155,7 +155,7 @@ def render(doc: dict) -> str:
         "the same store file, and once a query's N flights are stored gives the loop their "
         "aggregate, which the loop stores as the query's record. `--resume` reads stored flights "
         "back instead of flying them (kill -9 repeats none and loses none; "
-        "tests/sbo/test_robust_landing.py).",
+        "tests/sbo/landing/test_robust.py).",
         "",
         "The query's loss is a statistic of the per-flight landing loss "
         "(`sbo.landing.landing_objective()`): `mean`, `mean_std` (mean + k·σ), `cvar` (default, "

@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "reliability"))
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "reliability"))
 
 import faults  # noqa: E402
 from faults import Faulty, Sphere, Unpicklable  # noqa: E402
@@ -211,7 +211,7 @@ def test_empty_task_list_and_closed_evaluator():
 
 
 def _run_child(code: str) -> subprocess.Popen:
-    env = dict(os.environ, PYTHONPATH=str(Path(__file__).resolve().parents[1] / "reliability"))
+    env = dict(os.environ, PYTHONPATH=str(Path(__file__).resolve().parents[2] / "reliability"))
     return subprocess.Popen(
         [sys.executable, "-c", textwrap.dedent(code)],
         stdout=subprocess.PIPE,

@@ -25,7 +25,7 @@ from sbo.landing.montecarlo.summary import OUTPUTS
 from sbo.store.store import MEMORY, Store
 from twin.dispersions import Dispersions
 
-ROOT = Path(__file__).resolve().parents[3]
+ROOT = Path(__file__).resolve().parents[4]
 
 
 def test_no_dispersion_monte_carlo_equals_twin_fly():

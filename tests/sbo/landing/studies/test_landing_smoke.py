@@ -61,7 +61,7 @@ def test_every_analysis_smoke_on_the_twin(tmp_path):
 
     from sbo.landing.studies import ANALYSES
 
-    script = Path(__file__).resolve().parents[3] / "scripts" / "studies.py"
+    script = Path(__file__).resolve().parents[4] / "scripts" / "studies.py"
     spec = importlib.util.spec_from_file_location("studies_script", script)
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)

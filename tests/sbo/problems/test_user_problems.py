@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-REL = Path(__file__).resolve().parents[1] / "reliability"
+REL = Path(__file__).resolve().parents[2] / "reliability"
 sys.path.insert(0, str(REL))
 
 import faults  # noqa: E402

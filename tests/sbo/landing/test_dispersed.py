@@ -28,7 +28,7 @@ twin = pytest.importorskip("twin")
 from twin.dispersions import Dispersions  # noqa: E402
 from twin.runway import Runway  # noqa: E402
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]
 
 
 @pytest.fixture(scope="module")

@@ -5,7 +5,7 @@ driven by selenium) opens the page of a small landing run from disk, every figur
 ``.ci/run`` installs the two Debian packages when they are missing; outside CI the test skips
 without them. Run as a script it saves a screenshot of a run's page::
 
-    python tests/sbo/test_report_browser.py RUN_DIR docs/figures/report_screenshot.png
+    python tests/sbo/report/test_browser.py RUN_DIR docs/figures/report_screenshot.png
 """
 
 from __future__ import annotations

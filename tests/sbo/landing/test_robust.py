@@ -21,7 +21,7 @@ from sbo.landing.robust_config import RobustConfig
 twin = pytest.importorskip("twin")
 from twin.dispersions import Dispersions  # noqa: E402
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]
 
 
 @pytest.fixture(scope="module")

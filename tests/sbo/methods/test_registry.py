@@ -34,7 +34,7 @@ FAST = {
     "botorch-constrained": {"num_restarts": 2, "raw_samples": 64, "maxiter": 30},
     "botorch-composite": {"num_restarts": 2, "raw_samples": 32, "mc_samples": 16, "maxiter": 30},
 }
-#: (the ensemble's tests: tests/sbo/test_methods_ensemble.py)
+#: (the ensemble's tests: tests/sbo/methods/test_ensemble_method.py)
 BASELINES = [m for m in METHODS if m not in ("surrogate", "ensemble")]
 CHEAP = [m for m in BASELINES if not m.startswith("hebo")]  # HEBO: ~5 s per proposal
 

@@ -8,7 +8,7 @@ import pytest
 from sbo.landing.studies.compare import agreement_rows
 from sbo.landing.studies.report import BEGIN, END, splice
 
-ROOT = Path(__file__).resolve().parents[3]
+ROOT = Path(__file__).resolve().parents[4]
 
 
 def _script():

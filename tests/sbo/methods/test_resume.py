@@ -1,5 +1,5 @@
 """Every baseline method, and the ensemble with batches in flight, resumes exactly after kill -9
-(as the surrogate does, tests/sbo/test_cli.py).
+(as the surrogate does, tests/sbo/landing/test_optimize_cli.py).
 
 The problem is a user callable that sleeps per call (so the run can be killed between queries)
 and fails in a region of the box (so the replayed failures matter)."""
@@ -18,7 +18,7 @@ import pytest
 from sbo.methods import METHODS
 from sbo.optimize import main
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]
 SIM = """import time
 
 def sim(x):
@@ -40,7 +40,11 @@ _SLOW = ("hebo", "hebo-constrained", "botorch", "botorch-exclude", "cmaes")
 NAMES = [
     pytest.param(m, marks=pytest.mark.slow) if m in _SLOW else m
     for m in METHODS
-    if m not in ("surrogate", "ensemble")  # their kill tests: tests/sbo/test_cli.py, below
+    if m
+    not in (
+        "surrogate",
+        "ensemble",
+    )  # their kill tests: tests/sbo/landing/test_optimize_cli.py, below
 ]
 
 
