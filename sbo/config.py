@@ -16,7 +16,6 @@ import dataclasses
 import math
 import types
 import typing
-import zlib
 from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field
 from typing import Any, TypeVar
@@ -34,7 +33,6 @@ __all__ = [
     "TrainConfig",
     "TuningConfig",
     "check_seed",
-    "derive_seed",
     "from_dict",
     "to_dict",
 ]
@@ -392,9 +390,3 @@ def from_dict(cls: type[T], data: Mapping[str, Any], where: str = "") -> T:
         raise
     except (TypeError, ValueError) as exc:
         raise ConfigError(f"{where or cls.__name__}: {exc}") from exc
-
-
-def derive_seed(seed: int, iteration: int, purpose: str) -> int:
-    """A 32-bit seed for one random choice, from (root seed, iteration, purpose)."""
-    ss = np.random.SeedSequence([int(seed), int(iteration) + 1, zlib.crc32(purpose.encode())])
-    return int(ss.generate_state(1, dtype=np.uint32)[0])

@@ -28,8 +28,9 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any, Protocol
 
-from sbo.config import LoopConfig, derive_seed
+from sbo.config import LoopConfig
 from sbo.objective import Objective
+from sbo.seeds import derive_seed
 
 __all__ = [
     "METHODS",

@@ -38,7 +38,7 @@ import torch
 from sbo.evaluators import Task
 from sbo.methods.ensemble_options import INITIAL_RULES, EnsembleOptions
 from sbo.methods.loop import MethodLoop
-from sbo.methods.proposal import derive_seed, feasibility_model
+from sbo.methods.proposal import feasibility_model
 from sbo.methods.stopping import no_proposal_reason, stop_before
 from sbo.models.ensemble import Ensemble
 from sbo.models.surrogate import torch_threads
@@ -46,6 +46,7 @@ from sbo.result import IterationStats, Result, iteration_stats
 from sbo.search.acquisition import Acquisition, member_losses, minimise, select_batch
 from sbo.search.input_search import sobol
 from sbo.search.trust_region import TrustRegionState, region, replay
+from sbo.seeds import derive_seed
 from sbo.store.keys import NOMINAL, ensemble_prefix, initial_index, initial_key, is_initial_data
 
 __all__ = ["INITIAL_RULES", "EnsembleMethod", "EnsembleOptions"]

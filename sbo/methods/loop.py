@@ -12,7 +12,7 @@ batch by overriding :meth:`MethodLoop.next_tasks`); the framework does the rest:
    history.
 
 Determinism and resume: every random choice takes a seed derived from (seed, iteration, purpose)
-(:func:`sbo.config.derive_seed`); the data are ordered by key, not completion order; per-iteration
+(:func:`sbo.seeds.derive_seed`); the data are ordered by key, not completion order; per-iteration
 statistics are kept in the store's metadata. A loop built on a store that already holds records
 skips every key present and re-derives the same decisions, so an interrupted and resumed run
 equals an uninterrupted one. Without a store the loop keeps the same records and metadata in an
@@ -31,7 +31,7 @@ from typing import Any
 
 import numpy as np
 
-from sbo.config import LoopConfig, derive_seed, to_dict
+from sbo.config import LoopConfig, to_dict
 from sbo.methods.stopping import (
     REPEATS,
     goal_tolerances,
@@ -43,6 +43,7 @@ from sbo.objective import Objective
 from sbo.problems.protocol import Outcome, Problem
 from sbo.result import IterationStats, Point, Result, iteration_stats
 from sbo.search.input_search import sobol
+from sbo.seeds import derive_seed
 from sbo.store.keys import (
     ITERATION_PREFIX,
     LATEST_HYPER,

@@ -21,15 +21,16 @@ from typing import Any
 
 import numpy as np
 
-from sbo.config import LoopConfig, derive_seed
+from sbo.config import LoopConfig
 from sbo.models.surrogate import HyperParams, Surrogate
 from sbo.models.tuning import tune
 from sbo.objective import Objective
 from sbo.search.input_search import InputSearch
+from sbo.seeds import derive_seed
 from sbo.store.keys import LATEST_HYPER, hyper_meta_key
 from sbo.store.records import EvaluationRecord
 
-__all__ = ["derive_seed", "feasibility_model", "search_proposal", "training_data", "tuned_hyper"]
+__all__ = ["feasibility_model", "search_proposal", "training_data", "tuned_hyper"]
 
 #: sources of the records the surrogate trains on
 TRAINING_SOURCES = ("initial", "surrogate")

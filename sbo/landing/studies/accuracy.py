@@ -23,8 +23,8 @@ import numpy as np
 from sbo.landing.studies.context import Study
 from sbo.landing.studies.shared import datasets, product_hyper
 from sbo.landing.studies.training import RecordingSurrogate, fit_surrogate, score_predictions
-from sbo.methods.proposal import derive_seed
 from sbo.models.feasibility import FeasibilityModel
+from sbo.seeds import derive_seed
 
 __all__ = ["calibration", "early_stop", "run_accuracy", "run_epochs"]
 

@@ -18,7 +18,7 @@ import numpy as np
 from sbo.landing.studies.context import Study
 from sbo.landing.studies.shared import datasets, product_hyper
 from sbo.landing.studies.training import fit_surrogate, score_predictions
-from sbo.methods.proposal import derive_seed
+from sbo.seeds import derive_seed
 
 __all__ = ["knee", "run_datasize"]
 

@@ -27,7 +27,8 @@ from sbo.landing.studies.paths import recorded_search
 from sbo.landing.studies.runs import table1_records
 from sbo.landing.studies.shared import product_hyper
 from sbo.landing.studies.training import fit_surrogate
-from sbo.methods.proposal import derive_seed, feasibility_model, training_data
+from sbo.methods.proposal import feasibility_model, training_data
+from sbo.seeds import derive_seed
 
 __all__ = ["run_landscape", "run_paths", "surrogate_after_table1"]
 

@@ -36,9 +36,10 @@ from sbo.landing.studies.runs import (
 )
 from sbo.landing.studies.shared import product_hyper
 from sbo.landing.studies.training import fit_surrogate
-from sbo.methods.proposal import derive_seed, search_proposal, training_data
+from sbo.methods.proposal import search_proposal, training_data
 from sbo.methods.surrogate import Loop
 from sbo.search.input_search import sobol
+from sbo.seeds import derive_seed
 from sbo.store.records import EvaluationRecord
 
 __all__ = ["WarmStartLoop", "run_table2"]

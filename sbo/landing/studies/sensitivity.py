@@ -25,7 +25,7 @@ from scipy.stats import spearmanr
 from sbo.landing.studies.context import Study
 from sbo.landing.studies.shared import datasets, product_hyper
 from sbo.landing.studies.training import fit_surrogate, score_predictions
-from sbo.methods.proposal import derive_seed
+from sbo.seeds import derive_seed
 
 __all__ = ["binned_index", "run_sensitivity"]
 

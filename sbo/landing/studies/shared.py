@@ -21,7 +21,7 @@ import numpy as np
 from sbo.config import HyperParams
 from sbo.landing.studies.context import Study
 from sbo.landing.studies.data import Dataset, grow_sobol, run_fingerprint, status_shares
-from sbo.methods.proposal import derive_seed
+from sbo.seeds import derive_seed
 from sbo.store.keys import LATEST_HYPER
 from sbo.store.store import Store
 

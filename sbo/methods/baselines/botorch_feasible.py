@@ -93,7 +93,7 @@ class BoTorchConstrained(BoTorchGP):
         return BoTorchGP._acquisition(self, U, loss, seed)
 
     def _acquisition(self, U: np.ndarray, loss: np.ndarray, seed: int) -> Any:
-        from sbo.methods.proposal import derive_seed
+        from sbo.seeds import derive_seed
 
         acq = self._objective_acquisition(U, loss, seed)
         ok = np.isfinite(self.losses)

@@ -144,8 +144,8 @@ class BoTorchGP(Baseline):
         import torch
         from botorch.optim import optimize_acqf
 
-        from sbo.methods.proposal import derive_seed
         from sbo.models.surrogate import torch_threads
+        from sbo.seeds import derive_seed
 
         U, loss = self.training_data()
         if len(U) < 2:  # nothing to model: a seeded uniform point

@@ -87,8 +87,8 @@ class HEBOSearch(Baseline):
         from hebo.design_space.design_space import DesignSpace
         from hebo.optimizers.hebo import HEBO
 
-        from sbo.methods.proposal import derive_seed
         from sbo.models.surrogate import torch_threads
+        from sbo.seeds import derive_seed
 
         seed = derive_seed(self.seed, self.iteration, "hebo")
         names = [f"u{j}" for j in range(self.d)]
@@ -151,7 +151,7 @@ class HEBOConstrained(HEBOSearch):
 
     def _propose(self) -> np.ndarray:
         from sbo.methods.baselines.botorch_feasible import feasibility_classifier
-        from sbo.methods.proposal import derive_seed
+        from sbo.seeds import derive_seed
 
         ok = np.isfinite(self.losses)
         feas = feasibility_classifier(

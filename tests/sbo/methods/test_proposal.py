@@ -4,9 +4,10 @@ import numpy as np
 
 from sbo.config import LoopConfig, SearchConfig, TrainConfig
 from sbo.landing.standin import FailingRegion
-from sbo.methods.proposal import derive_seed, feasibility_model, search_proposal, training_data
+from sbo.methods.proposal import feasibility_model, search_proposal, training_data
 from sbo.models.surrogate import HyperParams, Surrogate
 from sbo.search.input_search import InputSearch, sobol
+from sbo.seeds import derive_seed
 from sbo.store.keys import initial_key
 from sbo.store.records import EvaluationRecord
 

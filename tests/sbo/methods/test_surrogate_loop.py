@@ -8,12 +8,12 @@ import pytest
 from sbo.config import LoopConfig, SearchConfig, StopConfig, TrainConfig, TuningConfig
 from sbo.evaluators import SerialEvaluator, Task
 from sbo.landing.standin import FailingRegion, LandingLike, NaNRegion
-from sbo.methods.proposal import derive_seed
 from sbo.methods.surrogate import Loop
 from sbo.models.surrogate import HyperParams
 from sbo.problems.analytic import Quadratic
 from sbo.problems.protocol import Outcome
 from sbo.result import Result
+from sbo.seeds import derive_seed
 from sbo.store.keys import ITERATION_PREFIX, NOMINAL, baseline_key, initial_key, iteration_key
 from sbo.store.store import MEMORY, Store, fingerprint_of
 
