@@ -27,8 +27,9 @@ __all__ = [
 
 _JSC = "JSC-07700 Vol. X (NASM.2014.0025 transcription, Smithsonian)"
 
-#: Main-gear sink-rate limit, (landing weight lb, ft/s): 9.6 up to ~212 klb, ~6 at 240 klb.
-SINK_PER_WEIGHT: tuple[tuple[float, float], ...] = ((212_000.0, 9.6), (240_000.0, 6.0))
+#: Main-gear sink-rate limit, (landing weight lb, ft/s): 9.6 up to 211 klb, 6 at 240 klb (the
+#: source says "~212 klb"; 211 klb is the twin's crash check, twin.limits.sink_limit_fps).
+SINK_PER_WEIGHT: tuple[tuple[float, float], ...] = ((211_000.0, 9.6), (240_000.0, 6.0))
 #: Pitch attitude at touchdown at which the tail scrapes, deg.
 TAIL_SCRAPE_DEG = 15.0
 #: Main-gear tyre speed rating (ground speed), kt.
@@ -70,7 +71,8 @@ def _touchdown() -> tuple[Requirement, ...]:
             level=LEVEL_3SIGMA,
             description="sink rate at first main-gear contact <= the structural limit at the "
             "flown weight (ft/s)",
-            source="Crew Operations Manual sec. 2.14 [unconfirmed]",
+            source="Crew Operations Manual sec. 2.14 [unconfirmed]; breakpoint 211,000 lb: "
+            f"nominal landing weight, {_JSC} p.107",
         ),
         R(
             "tail_scrape",

@@ -20,7 +20,7 @@ from sbo.landing.requirements import (
 )
 from twin.runway import Runway
 
-#: A flight that meets every default requirement (weight 215 klb: sink limit 9.21 ft/s).
+#: A flight that meets every default requirement (weight 215 klb: sink limit 9.10 ft/s).
 GOOD = {
     "sink_rate_fps": 5.0,
     "weight_lb": 215_000.0,
@@ -90,7 +90,7 @@ def test_a_lacking_quantity_is_a_violation() -> None:
 
 def test_sink_limit_interpolates_with_weight() -> None:
     r = Requirements.default()["sink_rate"]
-    w = np.array([180_000.0, 212_000.0, 226_000.0, 240_000.0, 260_000.0])
+    w = np.array([180_000.0, 211_000.0, 225_500.0, 240_000.0, 260_000.0])
     assert np.allclose(r.limit_at(w), [9.6, 9.6, 7.8, 6.0, 6.0])
     m = margin(r, {"sink_rate_fps": [7.0] * 5, "weight_lb": w})
     assert np.allclose(m, [2.6, 2.6, 0.8, -1.0, -1.0])
@@ -216,3 +216,11 @@ def test_window_needs_lower_at_most_upper(lo: float, hi: float) -> None:
     else:
         with pytest.raises(ConfigError, match=r"requirements\.w\.lower"):
             make()
+
+
+def test_sink_limit_is_the_twins_crash_check() -> None:
+    from twin.limits import sink_limit_fps
+
+    r = Requirements.default()["sink_rate"]
+    w = np.linspace(150_000.0, 260_000.0, 111)
+    assert np.allclose(r.limit_at(w), [sink_limit_fps(x) for x in w])
