@@ -12,7 +12,9 @@ Above them: the Monte Carlo (:mod:`sbo.landing.montecarlo`, ``python -m sbo.mont
 paper's studies (:mod:`sbo.landing.studies`), the run report's trajectory section
 (:mod:`sbo.landing.report`) and the flags of ``python -m sbo.optimize``
 (:mod:`sbo.landing.optimize_cli`). Nothing in the engine, :mod:`twin` or :mod:`alip` imports
-this package.
+this package. The landing requirements and the 3-sigma verdict of a set of flights:
+:mod:`sbo.landing.requirements`, :mod:`sbo.landing.verdict` (docs/requirements.md; not yet
+called by the Monte Carlo).
 """
 
 from sbo.landing.dispersed import DispersedFlight
