@@ -3,7 +3,8 @@
 ``python -m sbo.optimize`` and ``python -m sbo.montecarlo`` both run simulations in parallel
 (``--workers N``, ``--dask ADDRESS``; :class:`EvaluatorOptions` is their one check), take a
 ``--seed`` (checked by :func:`sbo.config.check_seed`) and write a SQLite store that they open,
-or refuse to open, in the same way (:func:`open_store`). Every refusal is a
+or refuse to open, in the same way (:func:`sbo.store.opening.open_store`, re-exported here;
+the robust run's member store goes through it too). Every refusal is a
 :class:`~sbo.config.ConfigError` with a one-line message; the command prints it and exits 2
 (:func:`cli_common.fail`).
 """
@@ -13,14 +14,11 @@ from __future__ import annotations
 import argparse
 import math
 from dataclasses import dataclass
-from pathlib import Path
-from typing import Any
 
 from cli_common import error_line, integer
 from sbo.config import ConfigError
 from sbo.evaluators import Evaluator, EvaluatorError, make_evaluator
-from sbo.store.errors import StoreError
-from sbo.store.store import Store
+from sbo.store.opening import open_store
 
 __all__ = ["EvaluatorOptions", "add_evaluator_options", "add_seed_option", "open_store"]
 
@@ -95,55 +93,3 @@ def add_evaluator_options(parser: argparse.ArgumentParser, workers: int | None) 
 def add_seed_option(parser: argparse.ArgumentParser, default: int | None, help: str) -> None:
     """Add ``--seed N`` (an integer; :func:`sbo.config.check_seed` checks its range)."""
     parser.add_argument("--seed", type=integer, default=default, metavar="N", help=help)
-
-
-def open_store(
-    path: Path,
-    *,
-    run_id: str,
-    fingerprint: dict[str, Any],
-    resume: bool,
-    overwrite: bool = False,
-    holds: str = "evaluations",
-    instead: str = "--overwrite to start over",
-) -> Store:
-    """Open the run's store, or refuse with one line.
-
-    A new run (``resume`` false) needs a store without records of ``run_id`` (``overwrite``
-    clears them, under the run's lock); ``resume`` needs the store to exist. A store the run
-    cannot open (locked by another process, another configuration, not a database, no space)
-    is refused with the first line of the store's own message.
-
-    Parameters
-    ----------
-    path : Path
-        The SQLite file.
-    run_id, fingerprint
-        The run inside it, and what must match on resume (:class:`sbo.store.store.Store`).
-    resume, overwrite : bool
-        The command's ``--resume`` and ``--overwrite``.
-    holds : str
-        What the records are, in the refusal of a non-empty store (``"flights"``).
-    instead : str
-        The alternative to ``--resume`` that refusal offers (``"use another --out"``).
-
-    Raises
-    ------
-    ConfigError
-        The store is refused.
-    """
-    if resume and not path.exists():
-        raise ConfigError(f"--resume: store {path} does not exist")
-    try:
-        store = Store(
-            path, run_id=run_id, fingerprint=fingerprint, create=not resume, overwrite=overwrite
-        )
-    except StoreError as exc:
-        raise ConfigError(error_line(exc)) from None
-    if not resume and len(store) > 0:
-        n = len(store)
-        store.close()
-        raise ConfigError(
-            f"store {path} already holds {n} {holds}; pass --resume to continue it or {instead}"
-        )
-    return store

@@ -169,23 +169,14 @@ def open_member_store(
     ConfigError
         The member run cannot be opened, or holds members of a run started without ``--resume``.
     """
-    from sbo.config import ConfigError
-    from sbo.store.store import StoreError
+    from sbo.store.opening import open_store
 
-    try:
-        store = Store(
-            path,
-            run_id=member_run_id(run_id, problem),
-            fingerprint={**fingerprint, "members_of": run_id},
-            overwrite=overwrite,
-        )
-    except StoreError as exc:
-        raise ConfigError(str(exc).splitlines()[0] if str(exc) else type(exc).__name__) from None
-    if not resume and len(store) > 0:
-        n = len(store)
-        store.close()
-        raise ConfigError(
-            f"store {path} already holds {n} member {member_run_suffix(problem)} of run "
-            f"{run_id!r}; pass --resume to continue it or --overwrite to start over"
-        )
-    return store
+    return open_store(
+        path,
+        run_id=member_run_id(run_id, problem),
+        fingerprint={**fingerprint, "members_of": run_id},
+        resume=resume,
+        overwrite=overwrite,
+        holds=f"member {member_run_suffix(problem)} of run {run_id!r}",
+        create=True,
+    )
