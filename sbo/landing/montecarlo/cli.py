@@ -41,6 +41,30 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="runs/montecarlo", help="output directory")
     p.add_argument("--resume", action="store_true", help="continue the run in --out")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument(
+        "--requirements",
+        default="default",
+        metavar="FILE|default",
+        help="requirements judged: 'default' or a TOML [requirements] table over the defaults",
+    )
+    p.add_argument(
+        "--confidence",
+        type=float,
+        default=0.95,
+        help="one-sided confidence of the verdict, in (0, 1) (default 0.95)",
+    )
+    p.add_argument(
+        "--until-decided",
+        action="store_true",
+        help="fly in batches until every evaluated requirement is decided, --n at most",
+    )
+    p.add_argument(
+        "--batch-flights",
+        type=positive_int,
+        default=500,
+        metavar="N",
+        help="flights per look of --until-decided (default 500)",
+    )
     return p
 
 
@@ -97,6 +121,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         options = EvaluatorOptions(args.workers, args.dask, args.timeout)
         config = _config(args)
+        requirements = _requirements(args, config)
         try:
             reference = solve(config.iloads)
         except InfeasibleILoads as exc:
@@ -111,10 +136,27 @@ def main(argv: list[str] | None = None) -> int:
             raise
     except (ValueError, ILoadsError, DispersionsError, EvaluatorError, StoreError, OSError) as exc:
         return fail(PROG, exc)
-    return _fly(args, config, reference, store, evaluator, out)
+    return _fly(args, config, reference, store, evaluator, out, requirements)
 
 
-def _fly(args: Any, config: Any, reference: Any, store: Any, evaluator: Any, out: Path) -> int:
+def _requirements(args: argparse.Namespace, config: Any) -> Any:
+    from sbo.landing.montecarlo.decide import load_requirements
+
+    if not 0.0 < args.confidence < 1.0:
+        raise ValueError(f"--confidence: must be in (0, 1), got {args.confidence!r}")
+    return load_requirements(args.requirements, config.runway)
+
+
+def _fly(
+    args: Any,
+    config: Any,
+    reference: Any,
+    store: Any,
+    evaluator: Any,
+    out: Path,
+    requirements: Any,
+) -> int:
+    from sbo.landing.montecarlo import decide
     from sbo.landing.montecarlo.report import write_report
     from sbo.landing.montecarlo.run import run_montecarlo, write_summary
     from sbo.store.errors import StoreError
@@ -133,10 +175,17 @@ def _fly(args: Any, config: Any, reference: Any, store: Any, evaluator: Any, out
                 desc="flights",
                 unit="flight",
             )
+
+            def fly(c: Any) -> list:
+                return run_montecarlo(c, reference, store, evaluator, lambda _f: bar.update(1))
+
             try:
-                flights = run_montecarlo(
-                    config, reference, store, evaluator, on_flight=lambda _f: bar.update(1)
-                )
+                if args.until_decided:
+                    flights, looks = decide.fly_until_decided(
+                        config, fly, requirements, args.batch_flights, args.confidence
+                    )
+                else:
+                    flights, looks = fly(config), None
             except KeyboardInterrupt:
                 print(
                     f"\n{PROG}: interrupted; {len(store)} flights are in {out / 'store.sqlite'}; "
@@ -151,6 +200,9 @@ def _fly(args: Any, config: Any, reference: Any, store: Any, evaluator: Any, out
         return fail(PROG, f"{first}; finished flights are stored, continue with --resume", 1)
     finally:
         evaluator.close()
+    confidence = looks.per_look if looks else args.confidence
+    verdict = decide.judge(requirements, flights, confidence, config.seed)
+    looks = looks or decide.one_look(config, verdict, args.confidence)
     summary = write_summary(
         flights,
         config,
@@ -161,13 +213,16 @@ def _fly(args: Any, config: Any, reference: Any, store: Any, evaluator: Any, out
             "seed": config.seed,
             "source": source_state(),
             "wall_s": time.perf_counter() - t0,
+            "verdict": decide.verdict_summary(requirements, verdict, looks),
         },
     )
     title = f"Monte Carlo: {args.iloads} i-loads, {config.dispersions.turbulence} turbulence"
-    report = write_report(flights, summary, out, config.runway, config.limits, title)
+    section = decide.verdict_markdown(verdict, looks)
+    report = write_report(flights, summary, out, config.runway, config.limits, title, section)
     ok = summary["statuses"].get("ok", 0)
     sink = summary["outputs"]["sink_rate_fps"]["p99"]
     sink_s = f", sink p99 {sink:.2f} ft/s" if sink is not None else ""
     print(f"{PROG}: {summary['n']} flights, {ok} ok ({100 * ok / summary['n']:.1f} %){sink_s}")
     print(f"{PROG}: report: {report}")
+    print(f"\n{looks.line()}\n{verdict.to_markdown()}", end="")
     return 0

@@ -119,8 +119,12 @@ def write_report(
     runway: Runway,
     limits: Limits,
     title: str,
+    verdict_md: str = "",
 ) -> Path:
-    """Write the figures, their CSVs and ``report.md`` into ``out_dir``; return report.md."""
+    """Write the figures, their CSVs and ``report.md`` into ``out_dir``; return report.md.
+
+    ``verdict_md``: the "Requirements verdict" section (Markdown), put before the figures.
+    """
     import matplotlib
 
     matplotlib.use("Agg")
@@ -192,11 +196,15 @@ def write_report(
     plt.close(fig)
     _write_csv(out_dir / "drivers.csv", ["output", "source", "spearman_rho"], driver_rows)
 
-    return _write_markdown(summary, out_dir, title, driver_rows)
+    return _write_markdown(summary, out_dir, title, driver_rows, verdict_md)
 
 
 def _write_markdown(
-    summary: dict[str, Any], out_dir: Path, title: str, driver_rows: list[list[Any]]
+    summary: dict[str, Any],
+    out_dir: Path,
+    title: str,
+    driver_rows: list[list[Any]],
+    verdict_md: str = "",
 ) -> Path:
     n = summary["n"]
     lines = [
@@ -230,6 +238,8 @@ def _write_markdown(
     lines += ["", "## Exceedance probabilities", "", "| event | probability |", "|---|---:|"]
     for name, p in summary["exceedance"].items():
         lines.append(f"| {name} | {100 * p:.2f} % |")
+    if verdict_md:
+        lines += ["", verdict_md.rstrip("\n")]
     lines += [
         "",
         "## Figures",

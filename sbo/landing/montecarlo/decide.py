@@ -1,0 +1,206 @@
+"""The requirements verdict of a Monte Carlo run, and flying in looks until it is decided.
+
+Each stored flight becomes one flight record for :func:`sbo.landing.verdict.evaluate`
+(:func:`verdict_flights`): its touchdown outputs (:data:`~sbo.landing.montecarlo.summary.OUTPUTS`),
+its draw's ``weight_lb`` and its status. **Failed-flight rule**: a flight whose status is not
+``ok`` carries no quantities, so it violates every evaluated requirement whatever its stored
+outputs (a crash or a runway excursion passes nothing). A requirement reading a quantity the
+Monte Carlo does not store (:data:`RECORDED`: the rollout, the brake energy, ``bounced``) is
+``not evaluated``.
+
+**Looks** (:func:`fly_until_decided`): with a cap of ``n`` flights and batches of ``batch``, look
+``j`` (1 .. L, ``L = ceil(n / batch)``) is at ``n_j = min(j * batch, n)`` flights and judges the
+flights of index < ``n_j`` only, each look at ``per_look_confidence(confidence, L)``
+(Bonferroni). It stops at the first look where every evaluated requirement is decided. A
+resumed run replays the looks on the stored flights (flying only those missing), so it takes the
+same decisions as an uninterrupted one.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, replace
+from typing import Any
+
+from sbo.landing.montecarlo.summary import OUTPUTS, Flight
+from sbo.landing.requirements import Requirements
+from sbo.landing.verdict import Verdict, evaluate, per_look_confidence
+
+__all__ = [
+    "RECORDED",
+    "Looks",
+    "decided",
+    "fly_until_decided",
+    "judge",
+    "load_requirements",
+    "one_look",
+    "verdict_markdown",
+    "verdict_flights",
+    "verdict_summary",
+]
+
+#: Quantities a Monte Carlo flight records: its stored outputs and the draw's landing weight.
+RECORDED: frozenset[str] = frozenset((*OUTPUTS, "weight_lb"))
+#: Resamples of the margin bootstrap in the final verdict (looks skip it).
+N_BOOT = 1000
+
+
+def load_requirements(arg: str, runway: Any) -> Requirements:
+    """``--requirements``: ``"default"`` (:meth:`Requirements.default` on ``runway``) or a TOML
+    file whose ``[requirements]`` table overrides the defaults (one ConfigError line if bad)."""
+    base = Requirements.default(runway)
+    return base if arg == "default" else Requirements.from_toml(arg, base)
+
+
+def verdict_flights(flights: Sequence[Flight]) -> list[dict[str, Any]]:
+    """One mapping per flight for :func:`evaluate`: outputs, ``weight_lb`` (lb) and ``status``;
+    a flight that is not ``ok`` gets its status only (the failed-flight rule)."""
+    out: list[dict[str, Any]] = []
+    for f in flights:
+        if f.status == "ok" and f.outputs:
+            out.append({**f.outputs, "weight_lb": f.draw.get("weight_lb"), "status": "ok"})
+        else:
+            out.append({"status": f.status})
+    return out
+
+
+def judge(
+    requirements: Requirements,
+    flights: Sequence[Flight],
+    confidence: float,
+    seed: int,
+    n_boot: int = N_BOOT,
+) -> Verdict:
+    """The verdict of ``requirements`` over ``flights`` at ``confidence`` (one look)."""
+    return evaluate(
+        requirements,
+        verdict_flights(flights),
+        confidence=confidence,
+        seed=seed,
+        n_boot=n_boot,
+        recorded=RECORDED,
+    )
+
+
+def decided(verdict: Verdict) -> bool:
+    """Every evaluated requirement is demonstrated or violated (vacuously true if none is)."""
+    return all(r.status in ("demonstrated", "violated", "not evaluated") for r in verdict.rows)
+
+
+@dataclass(frozen=True)
+class Looks:
+    """How a run was judged: one look at ``n``, or the looks of ``--until-decided``.
+
+    Attributes
+    ----------
+    until_decided : bool
+        Flown in looks.
+    cap, batch, max_looks : int
+        The flight cap (``--n``), flights per batch, ``ceil(cap / batch)`` (1 for one look).
+    looks : int
+        Looks taken.
+    n : int
+        Flights the verdict is over (the decision took this many).
+    confidence, per_look : float
+        Requested confidence; each look's (``per_look_confidence(confidence, max_looks)``).
+    decided : bool
+        Every evaluated requirement decided at the last look.
+    """
+
+    until_decided: bool
+    cap: int
+    batch: int
+    max_looks: int
+    looks: int
+    n: int
+    confidence: float
+    per_look: float
+    decided: bool
+
+    def to_dict(self) -> dict[str, Any]:
+        return {k: getattr(self, k) for k in self.__dataclass_fields__}
+
+    def line(self) -> str:
+        """One line for the report and the console."""
+        if not self.until_decided:
+            return f"One look at {self.n} flights, confidence {100 * self.confidence:g} %."
+        how = "every evaluated requirement decided" if self.decided else "cap reached, undecided"
+        return (
+            f"--until-decided: {self.n} flights in {self.looks} of at most {self.max_looks} looks "
+            f"(batches of {self.batch}, cap {self.cap}), each look at "
+            f"{100 * self.per_look:.4g} % ({100 * self.confidence:g} % over all looks): {how}."
+        )
+
+
+def max_looks(cap: int, batch: int) -> int:
+    """``ceil(cap / batch)``: the looks of a run that never decides."""
+    return max(1, math.ceil(cap / batch))
+
+
+def fly_until_decided(
+    config: Any,
+    fly: Callable[[Any], list[Flight]],
+    requirements: Requirements,
+    batch: int,
+    confidence: float,
+) -> tuple[list[Flight], Looks]:
+    """Fly looks of ``batch`` flights until decided or ``config.n``; return the flights judged.
+
+    Parameters
+    ----------
+    config : MonteCarloConfig
+        ``config.n`` is the cap.
+    fly : callable
+        ``fly(config_with_n)`` flies the missing indices below ``config_with_n.n`` and returns
+        the stored flights of index < that n (:func:`~sbo.landing.montecarlo.run.run_montecarlo`).
+    batch : int
+        Flights per look (>= 1).
+    confidence : float
+        Over all looks; each look at ``per_look_confidence(confidence, ceil(n / batch))``.
+    """
+    cap, looks_max = config.n, max_looks(config.n, batch)
+    per_look = per_look_confidence(confidence, looks_max)
+    flights: list[Flight] = []
+    for look in range(1, looks_max + 1):
+        n_look = min(look * batch, cap)
+        flights = [f for f in fly(replace(config, n=n_look)) if f.index < n_look]
+        done = decided(judge(requirements, flights, per_look, config.seed, n_boot=0))
+        if done or n_look >= cap:
+            return flights, Looks(
+                True, cap, batch, looks_max, look, n_look, confidence, per_look, done
+            )
+    raise AssertionError("unreachable")  # pragma: no cover
+
+
+def one_look(config: Any, verdict: Verdict, confidence: float) -> Looks:
+    """The :class:`Looks` of a plain run: one look at every flight."""
+    n, done = verdict.n, decided(verdict)
+    return Looks(False, config.n, config.n, 1, 1, n, confidence, confidence, done)
+
+
+def verdict_summary(requirements: Requirements, verdict: Verdict, looks: Looks) -> dict[str, Any]:
+    """The ``summary.json`` ``verdict`` value: the rows, the overall verdict, the confidence,
+    the looks and the requirements judged (their ``to_dict``)."""
+    return {
+        "overall": verdict.status,
+        **verdict.to_dict(),
+        "looks": looks.to_dict(),
+        "requirements": requirements.to_dict(),
+    }
+
+
+def verdict_markdown(verdict: Verdict, looks: Looks) -> str:
+    """The report's "Requirements verdict" section."""
+    return "\n".join(
+        [
+            "## Requirements verdict",
+            "",
+            looks.line(),
+            "A flight that is not `ok` counts as a violation of every evaluated requirement; "
+            "a requirement on a quantity the Monte Carlo does not record is not evaluated "
+            "(docs/requirements.md).",
+            "",
+            verdict.to_markdown(),
+        ]
+    )
