@@ -1,7 +1,9 @@
 """``python -m sbo.montecarlo``: fly an i-load set through Monte Carlo dispersions.
 
 Writes into ``--out``: ``store.sqlite`` (every flight, as it finishes), ``summary.json``,
-``report.md`` with PNG figures and a CSV of each figure's numbers. Exit codes: 0 done, 2 bad
+``report.md`` with PNG figures and a CSV of each figure's numbers, both with the requirements
+verdict (``--requirements``; ``--until-decided`` flies in looks until it is decided:
+:mod:`sbo.landing.montecarlo.decide`, docs/requirements.md). Exit codes: 0 done, 2 bad
 input (one line naming the field), 1 store or disk failure mid-run (resumable), 130
 interrupted (continue with ``--resume``).
 """
