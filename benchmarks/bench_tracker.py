@@ -109,16 +109,20 @@ def gusts(flights: int, turbulence: str) -> dict:
 
 
 def _stepped_tracker(height_ft: float):
-    """A Tracker that adds ``STEP_G`` to the outer loop's command below ``height_ft``."""
+    """A Tracker whose outer loop adds ``STEP_G`` to its command below ``height_ft``."""
     from twin.guidance import Tracker
+    from twin.guidance.outer_loop import OuterLoop
 
-    class StepTracker(Tracker):
+    class SteppedOuterLoop(OuterLoop):
         stepped = False  # set at the first cycle at or below height_ft, then kept
 
-        def _path_dnz(self, phase, i, f, x_ft, h_ft, hdot_fps, vg_fps, vt_fps):
-            dnz = super()._path_dnz(phase, i, f, x_ft, h_ft, hdot_fps, vg_fps, vt_fps)
+        def dnz(self, phase, i, f, x_ft, h_ft, hdot_fps, vg_fps, vt_fps):
+            dnz = super().dnz(phase, i, f, x_ft, h_ft, hdot_fps, vg_fps, vt_fps)
             self.stepped = self.stepped or h_ft <= height_ft
             return dnz + STEP_G if self.stepped else dnz
+
+    class StepTracker(Tracker):
+        outer_loop_class = SteppedOuterLoop
 
     return StepTracker
 

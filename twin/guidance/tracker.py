@@ -6,7 +6,7 @@
 2. the phase logic (:class:`~twin.guidance.sequencer.PhaseSequencer`; leaving the steep glide
    joins the speedbrake to ALIP's schedule);
 3. the outer loop, path -> load-factor increment (:class:`~twin.guidance.outer_loop.OuterLoop`,
-   through the :meth:`Tracker._path_dnz` hook);
+   a subclass may give its own class in :attr:`Tracker.outer_loop_class`);
 4. the inner loops: pitch, load factor -> elevon (:class:`~twin.guidance.inner_loop.PitchLoop`),
    and lateral (:func:`~twin.guidance.lateral.lateral_commands`), both at the gain scale
    ``Q0_PSF`` / qbar;
@@ -70,6 +70,10 @@ class Tracker:
         Last cycle's reference KEAS (kt) and speedbrake schedule (deg) at x, logged.
     """
 
+    #: The outer loop's class (a subclass may add to its command, e.g. the load-factor step of
+    #: ``benchmarks/bench_tracker.py``).
+    outer_loop_class: type[OuterLoop] = OuterLoop
+
     def __init__(self, reference: Any, dt_s: float, elevon_trim_deg: float) -> None:
         il = reference.iloads
         self.ref = ref = SampledReference(reference)
@@ -78,15 +82,12 @@ class Tracker:
         self.sequencer = PhaseSequencer(
             float(reference.geometry.x_flare_ft), float(il.h_final_flare_ft)
         )
-        self.outer = OuterLoop(
+        self.outer = self.outer_loop_class(
             ref, dt_s, float(il.hdot_final_fps), float(reference.tau_final_flare_s)
         )
         self.pitch = PitchLoop(dt_s, float(elevon_trim_deg))
         self.speedbrake = SpeedbrakeController(ref, dt_s, float(reference.speedbrake.rate_dps))
         self.gear = GearLogic(float(il.h_gear_ft))
-        # the outer loop straight (one call less a cycle), unless _path_dnz is hooked
-        hooked = type(self)._path_dnz is not _PATH_DNZ
-        self._dnz = self._path_dnz if hooked else self.outer.dnz
         # last outputs (logged)
         self.keas_ref = 0.0
         self.sb_ref = 0.0
@@ -156,7 +157,7 @@ class Tracker:
                 self.speedbrake.join(sb_ref)
             self.phase = phase = new
 
-        dnz = self._dnz(phase, i, f, x_ft, h_ft, s.hdot_fps, s.vg_fps, s.vt_fps)
+        dnz = self.outer.dnz(phase, i, f, x_ft, h_ft, s.hdot_fps, s.vg_fps, s.vt_fps)
         qbar = s.qbar_psf
         qs = Q0_PSF / (qbar if qbar > 40.0 else 40.0)  # the DAP's gain scale, both axes
         seq = self.sequencer
@@ -164,24 +165,3 @@ class Tracker:
         aileron, rudder = lateral_commands(phase, qs, s)
         sb = self.speedbrake.command(phase, sb_ref, keas_ref, h_ft, s.keas)
         return elevon, sb, self.gear.command(h_ft), aileron, rudder
-
-    def _path_dnz(
-        self,
-        phase: Phase,
-        i: int,
-        f: float,
-        x_ft: float,
-        h_ft: float,
-        hdot_fps: float,
-        vg_fps: float,
-        vt_fps: float,
-    ) -> float:
-        """Outer loop: incremental load-factor command, g (:meth:`OuterLoop.dnz`).
-
-        A hook: a subclass may add to the command (``benchmarks/bench_tracker.py`` steps it).
-        """
-        return self.outer.dnz(phase, i, f, x_ft, h_ft, hdot_fps, vg_fps, vt_fps)
-
-
-#: The tracker's own outer-loop hook (a subclass or a patch that replaces it is called).
-_PATH_DNZ = Tracker._path_dnz

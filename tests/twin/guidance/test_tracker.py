@@ -205,11 +205,16 @@ def test_a_subclass_can_hook_the_outer_loop(ref):
     # benchmarks/bench_tracker.py steps the load-factor command through this hook
     seen = []
 
-    class Stepped(Tracker):
-        def _path_dnz(self, phase, i, f, x_ft, h_ft, hdot_fps, vg_fps, vt_fps):
-            dnz = super()._path_dnz(phase, i, f, x_ft, h_ft, hdot_fps, vg_fps, vt_fps)
+    from twin.guidance.outer_loop import OuterLoop
+
+    class SteppedOuterLoop(OuterLoop):
+        def dnz(self, phase, i, f, x_ft, h_ft, hdot_fps, vg_fps, vt_fps):
+            dnz = super().dnz(phase, i, f, x_ft, h_ft, hdot_fps, vg_fps, vt_fps)
             seen.append(dnz)
             return dnz + 0.1
+
+    class Stepped(Tracker):
+        outer_loop_class = SteppedOuterLoop
 
     x = float(ref.x_start_ft) + 1000.0
     plain, stepped = Tracker(ref, DT, 3.0), Stepped(ref, DT, 3.0)
