@@ -12,6 +12,8 @@ from pathlib import Path
 
 import pytest
 
+from sbo.store.sqlite import SCHEMA  # the tables as sbo.store writes them
+
 COMPARE = Path(__file__).resolve().parents[2] / "benchmarks" / "identity" / "compare.py"
 
 
@@ -24,37 +26,6 @@ def _load():
 
 cmp = _load()
 
-# The store's schema as sbo.store writes it (runs / meta / evaluations).
-SCHEMA = """
-CREATE TABLE runs (
-    run_id      TEXT PRIMARY KEY,
-    fingerprint TEXT,
-    created_utc REAL NOT NULL,
-    opened_utc  REAL NOT NULL
-);
-CREATE TABLE meta (
-    run_id TEXT NOT NULL REFERENCES runs(run_id),
-    key    TEXT NOT NULL,
-    value  TEXT NOT NULL,
-    PRIMARY KEY (run_id, key)
-);
-CREATE TABLE evaluations (
-    run_id      TEXT NOT NULL REFERENCES runs(run_id),
-    seq         INTEGER NOT NULL,
-    key         TEXT NOT NULL,
-    iteration   INTEGER NOT NULL,
-    source      TEXT NOT NULL,
-    seed        INTEGER NOT NULL,
-    inputs      TEXT NOT NULL,
-    outputs     TEXT,
-    status      TEXT NOT NULL,
-    reason      TEXT NOT NULL,
-    wall_s      REAL NOT NULL,
-    created_utc REAL NOT NULL,
-    PRIMARY KEY (run_id, seq),
-    UNIQUE (run_id, key)
-);
-"""
 
 Y = 1.3728466501248553  # a stored output
 LOSS = 0.060000000000000005
