@@ -370,6 +370,26 @@ def read_csv(p: Path):
     return (rows[0] if rows else []), rows[1:]
 
 
+def _row_diffs(ha, ra, hb, rb, note: str = "") -> list[str]:
+    """Header, row-count and per-cell differences of two parsed CSV tables (first MAX_SHOW)."""
+    diffs = []
+    if ha != hb:
+        diffs.append(f"header {ha} -> {hb}")
+    if len(ra) != len(rb):
+        diffs.append(f"{len(ra)} vs {len(rb)} rows")
+    for i, (x, y) in enumerate(zip(ra, rb, strict=False)):
+        if x != y:
+            cols = [
+                f"{ha[j] if j < len(ha) else j}: {x[j]!r} -> {y[j]!r}"
+                for j in range(min(len(x), len(y)))
+                if x[j] != y[j]
+            ]
+            diffs.append(f"row {i + 1}{note}: " + "; ".join(cols[:4]))
+        if len(diffs) >= MAX_SHOW:
+            break
+    return diffs
+
+
 def cmp_csv(ctx, a: Path, b: Path) -> list[str]:
     ha, ra = read_csv(a)
     hb, rb = read_csv(b)
@@ -377,22 +397,7 @@ def cmp_csv(ctx, a: Path, b: Path) -> list[str]:
     if not drop_a and not [h for h in hb if h in IGNORE_CSV_COLUMNS]:
         if a.read_bytes() == b.read_bytes():
             return []
-        diffs = []
-        if ha != hb:
-            diffs.append(f"header {ha} -> {hb}")
-        if len(ra) != len(rb):
-            diffs.append(f"{len(ra)} vs {len(rb)} rows")
-        for i, (x, y) in enumerate(zip(ra, rb, strict=False)):
-            if x != y:
-                cols = [
-                    f"{ha[j] if j < len(ha) else j}: {x[j]!r} -> {y[j]!r}"
-                    for j in range(min(len(x), len(y)))
-                    if x[j] != y[j]
-                ]
-                diffs.append(f"row {i + 1}: " + "; ".join(cols[:4]))
-            if len(diffs) >= MAX_SHOW:
-                break
-        return diffs or ["bytes differ (line endings / quoting)"]
+        return _row_diffs(ha, ra, hb, rb) or ["bytes differ (line endings / quoting)"]
 
     def keep(h, rows):
         idx = [i for i, c in enumerate(h) if c not in IGNORE_CSV_COLUMNS]
@@ -404,22 +409,7 @@ def cmp_csv(ctx, a: Path, b: Path) -> list[str]:
 
     ha2, ra2 = keep(ha, ra)
     hb2, rb2 = keep(hb, rb)
-    diffs = []
-    if ha2 != hb2:
-        diffs.append(f"header {ha2} -> {hb2}")
-    if len(ra2) != len(rb2):
-        diffs.append(f"{len(ra2)} vs {len(rb2)} rows")
-    for i, (x, y) in enumerate(zip(ra2, rb2, strict=False)):
-        if x != y:
-            cols = [
-                f"{ha2[j]}: {x[j]!r} -> {y[j]!r}"
-                for j in range(min(len(x), len(y)))
-                if x[j] != y[j]
-            ]
-            diffs.append(f"row {i + 1}{' (sorted)' if 'seq' in ha else ''}: " + "; ".join(cols[:4]))
-        if len(diffs) >= MAX_SHOW:
-            break
-    return diffs
+    return _row_diffs(ha2, ra2, hb2, rb2, " (sorted)" if "seq" in ha else "")
 
 
 def sql_value(v):
