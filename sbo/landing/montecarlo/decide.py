@@ -164,7 +164,7 @@ def fly_until_decided(
     flights: list[Flight] = []
     for look in range(1, looks_max + 1):
         n_look = min(look * batch, cap)
-        flights = [f for f in fly(replace(config, n=n_look)) if f.index < n_look]
+        flights = fly(replace(config, n=n_look))  # the stored flights of index < n_look
         done = decided(judge(requirements, flights, per_look, config.seed, n_boot=0))
         if done or n_look >= cap:
             return flights, Looks(
