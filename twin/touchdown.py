@@ -121,7 +121,7 @@ class Touchdown:
         Equivalent airspeed and ground speed at nose-gear contact, kt.
     rollout_ft : float
         Main-gear ground run from the first main-gear contact to the stop, ft: flown to
-        nose-gear contact, then the braking rollout model (:mod:`twin.rollout`, no drag chute).
+        nose-gear contact, then the braking rollout model (:mod:`twin.rollout`, with the drag chute).
     stop_x_ft : float
         Main-gear x at the stop (past the threshold), ft.
     brake_energy_ftlb : float

@@ -175,7 +175,7 @@ def _runway_and_rollout(runway: Any) -> tuple[Requirement, ...]:
             limit=runway.length_ft - ROLLOUT_MARGIN_FT,
             limit_minus="downrange_ft",
             description="rollout (main-gear contact to stop: flown to nose-gear contact, then "
-            "the braking model, no drag chute) <= runway left after touchdown minus 3,000 ft (ft)",
+            "the braking model with the drag chute) <= runway left after touchdown minus 3,000 ft (ft)",
             source=f"{_JSC} p.89 (3,000 ft nominal margin); length: twin.Runway",
         ),
         R(
@@ -183,7 +183,7 @@ def _runway_and_rollout(runway: Any) -> tuple[Requirement, ...]:
             "brake_energy_ftlb",
             "max",
             limit=BRAKE_ENERGY_FTLB,
-            description="brake energy of the braking model (all brakes, no drag chute) "
+            description="brake energy of the braking model (all brakes, drag chute) "
             "<= 4 brakes x 42 M ft*lb (nominal, per brake) (ft*lb)",
             source=f"{_JSC} p.89 (42 M ft*lb); per brake, 4 main-gear brakes: Shuttle Crew "
             "Operations Manual sec. 2.14 (each main-gear wheel has a brake); the per-brake "
