@@ -26,6 +26,7 @@ __all__ = [
     "SHEAR_CAP_BY_WIND",
     "SHEAR_EXPONENT",
     "DispersionsError",
+    "FORECAST_ERROR_SIGMA_KT",
     "Source",
     "WIND_LIMITS_KT",
     "nav_field",
@@ -36,6 +37,10 @@ DISTRIBUTIONS = ("normal", "uniform", "fixed")
 
 #: Orbiter landing wind limits, kt: headwind <= 25, tailwind <= 10 (average), crosswind <= 15.
 WIND_LIMITS_KT = {"headwind_kt": (-10.0, 25.0), "crosswind_kt": (-15.0, 15.0)}
+#: 1-sigma error of the headwind forecast the i-loads are chosen by, kt (the project's choice:
+#: no public error statistic of the Spaceflight Meteorology Group's landing forecast was
+#: found; docs/dispersions.md "Forecast error").
+FORECAST_ERROR_SIGMA_KT = 4.0
 
 
 class DispersionsError(ValueError):
@@ -193,6 +198,9 @@ MILD_SOURCES: dict[str, Source] = {
     "q_bias_dps": _n(0.0, 0.05, -0.15, 0.15, "deg/s"),
     "q_noise_dps": Source("fixed", 0.05, 0.0, 0.0, 1.0, "deg/s"),
     **_nav_sources(on=False),
+    # the error of the day's headwind forecast (what a schedule of i-loads reads; it does not
+    # change the flight): last, so that every other value of a draw is that of the earlier twin
+    "headwind_forecast_error_kt": _n(0.0, FORECAST_ERROR_SIGMA_KT, -12.0, 12.0, "kt"),
 }
 
 #: Shear exponent of the default set: N(1/7, 0.06) clipped to [0.07, 0.35] (neutral mean;
@@ -266,6 +274,7 @@ HARD_LIMITS: dict[str, tuple[float, float]] = {
     "q_bias_dps": (-1.0, 1.0),
     "q_noise_dps": (0.0, 1.0),
     "airspeed_noise_kt": (0.0, 5.0),
+    "headwind_forecast_error_kt": (-20.0, 20.0),
     **{
         name: lim
         for channel, (_, _, _, bias_max, noise_max) in NAV_ERRORS.items()

@@ -294,3 +294,35 @@ def test_a_fixed_shear_exponent_is_never_capped():
 
     d = twin.Dispersions.from_mapping({"wind_shear_exponent": 0.3, "headwind_kt": 25.0})
     assert d.draw(0, 0)["wind_shear_exponent"] == 0.3
+
+
+# ---------------------------------------------------------------------- known before approach
+def test_forecast_error_is_drawn_last_and_changes_no_other_value():
+    from twin.dispersion_sources import DEFAULT_SOURCES, MILD_SOURCES
+
+    assert list(DEFAULT_SOURCES)[-1] == list(MILD_SOURCES)[-1] == "headwind_forecast_error_kt"
+    d = Dispersions.default()
+    errors = np.array([d.draw(0, i)["headwind_forecast_error_kt"] for i in range(400)])
+    assert abs(errors.mean()) < 0.6 and 3.5 < errors.std() < 4.5
+    assert np.all(np.abs(errors) <= 12.0)
+    fixed = Dispersions.none().draw(0, 0)
+    assert fixed["headwind_forecast_error_kt"] == 0.0
+
+
+def test_known_before_approach_is_the_weight_and_the_clipped_forecast():
+    from twin.dispersions import KNOWN_BEFORE_APPROACH, known_before_approach
+
+    d = Dispersions.default()
+    for i in range(50):
+        v = d.draw(3, i).values
+        known = known_before_approach(v)
+        assert tuple(known) == KNOWN_BEFORE_APPROACH
+        assert known["weight_lb"] == v["weight_lb"]
+        raw = v["headwind_kt"] + v["headwind_forecast_error_kt"]
+        assert known["headwind_kt"] == min(max(raw, -10.0), 25.0)
+    assert (
+        known_before_approach(
+            {"weight_lb": 2e5, "headwind_kt": -8.0, "headwind_forecast_error_kt": -5.0}
+        )["headwind_kt"]
+        == -10.0
+    )

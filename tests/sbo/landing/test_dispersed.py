@@ -71,8 +71,9 @@ def test_the_montecarlo_flight_keeps_its_identity(montecarlo):
     # the fingerprint of the class it replaces (sbo.landing.montecarlo DispersedLanding at
     # 49e1127) was f389ef71456c1d8c; issue 21 added the navigation errors' 21 draw names to its
     # input names (with their bounds) and the runway outputs (bounces, derotation, rollout) to
-    # its outputs, so a store of either older layout is a different problem
-    assert _fingerprint_hash(montecarlo) == "91045e6dc18184c5"
+    # its outputs (91045e6dc18184c5), issue 22 the headwind forecast error (the last draw name),
+    # so a store of any older layout is a different problem
+    assert _fingerprint_hash(montecarlo) == "96276a67040450ce"
     v = montecarlo.vector(3)
     assert v[0] == 3.0 and len(v) == len(montecarlo.input_names)
     draw = montecarlo.dispersions.draw(7, 3)
