@@ -190,6 +190,10 @@ class VerdictRow:
         k / N and its one-sided Clopper-Pearson bounds (NaN when not evaluated).
     margin, margin_lo, margin_hi : float
         Margin at ``level`` and its bootstrap interval, in ``unit`` (-inf: failed flights).
+    margin_landed : float
+        Margin at ``level`` over the flights that have the quantity (the failed flights left
+        out), in ``unit``: how far the landed flights are from the limit even when the failed
+        ones alone decide ``margin`` (NaN when no flight has it).
     more_flights : int or None
         :func:`flights_to_decide` (0 when decided, None when no rate decides it).
     note : str
@@ -214,6 +218,7 @@ class VerdictRow:
     margin_hi: float
     more_flights: int | None
     note: str = ""
+    margin_landed: float = math.nan
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-friendly dict (NaN and infinite floats become None)."""
@@ -245,9 +250,9 @@ class Verdict:
         c = f"{100 * self.confidence:g} %"
         head = (
             f"| requirement | quantity | bound | level | N | k | P(violate) | {c} bounds | "
-            f"margin at level ({c} CI) | verdict | more flights |"
+            f"margin at level ({c} CI) | landed margin | verdict | more flights |"
         )
-        lines = [head, "|" + "---|" * 4 + "---:|" * 5 + "---|---:|"]
+        lines = [head, "|" + "---|" * 4 + "---:|" * 6 + "---|---:|"]
         for r in self.rows:
             lines.append(_markdown_row(r))
         ne = f" ({len(self.not_evaluated)} not evaluated)" if self.not_evaluated else ""
@@ -263,7 +268,7 @@ def _num(x: float, fmt: str = ".3g") -> str:
 
 def _markdown_row(r: VerdictRow) -> str:
     if r.status == "not evaluated":
-        stats = ["-"] * 5
+        stats = ["-"] * 6
     else:
         stats = [
             str(r.n),
@@ -271,6 +276,7 @@ def _markdown_row(r: VerdictRow) -> str:
             f"{100 * r.p_hat:.3g} %",
             f"[{100 * r.lower:.3g} %, {100 * r.upper:.3g} %]",
             f"{_num(r.margin)} ({_num(r.margin_lo)} .. {_num(r.margin_hi)})",
+            _num(r.margin_landed),
         ]
     more = "-" if r.more_flights is None else str(r.more_flights)
     verdict = r.status + (f": {r.note}" if r.note else "")
@@ -303,11 +309,13 @@ def _row(
     if n == 0:
         status = "undecided"
     lo, hi = bootstrap_ci(m, r.level, derive_seed(seed, 0, f"verdict/{r.name}"), n_boot)
+    landed = m[~np.isnan(m)]
     return VerdictRow(
         **base, allowed=allowed, status=status, n=n, k=k, lacking=lacking,
         p_hat=k / n if n else math.nan, lower=lower, upper=upper,
         margin=margin_at_level(m, r.level), margin_lo=lo, margin_hi=hi,
         more_flights=flights_to_decide(k, n, allowed, confidence),
+        margin_landed=margin_at_level(landed, r.level) if landed.size else math.nan,
     )  # fmt: skip
 
 

@@ -151,6 +151,24 @@ def test_failed_flights_violate_what_they_lack() -> None:
             assert row.upper == pytest.approx(clopper_pearson(row.k, 101)[1])
 
 
+def test_landed_margin_leaves_the_failed_flights_out() -> None:
+    """Failures above the allowed share make the margin at the level -inf; the landed margin is
+    the same order statistic over the flights that landed."""
+    landed = _flights(1000)
+    flights = [*landed, *({"status": "crashed", "weight_lb": 215_000.0} for _ in range(5))]
+    v = evaluate(Requirements.default(), flights, n_boot=20, recorded=NO_ROLLOUT)
+    row = {r.name: r for r in v.rows}["tail_scrape"]
+    assert row.margin == -math.inf and row.status == "violated"
+    margins = np.sort([15.0 - f["pitch_deg"] for f in landed])
+    assert row.margin_landed == margins[math.ceil(1000 * 0.00135) - 1] == 5.0
+    sink = {r.name: r for r in v.rows}["sink_rate"]
+    limit = 9.6 - 3.6 * (215_000.0 - 211_000.0) / 29_000.0  # the per-weight table at 215 klb
+    expected = np.sort([limit - f["sink_rate_fps"] for f in landed])[1]  # ceil(1.35) - 1
+    assert sink.margin_landed == pytest.approx(expected)
+    assert row.to_dict()["margin_landed"] == 5.0
+    assert "landed margin" in v.to_markdown()
+
+
 def test_undecided_rows_say_how_many_more_flights() -> None:
     v = evaluate(Requirements.default(), _flights(300), n_boot=20, recorded=NO_ROLLOUT)
     row = {r.name: r for r in v.rows}["tail_scrape"]
