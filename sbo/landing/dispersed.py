@@ -75,6 +75,11 @@ class DispersedFlight:
         Robust member: the still-air problem (it plans; its vehicle is the one before dispersions).
     reference : alip.Reference, optional
         Monte Carlo: the planned trajectory (ALIP solved once for the i-loads).
+    schedule : sbo.landing.schedule.ILoadSchedule, optional
+        Monte Carlo, instead of ``reference``: each flight flies the i-loads the schedule gives
+        its day's known quantities (:func:`twin.dispersions.known_before_approach`), planned by
+        ALIP for that flight (a day outside the schedule's range fails as ``outside_schedule``,
+        an i-load set ALIP cannot plan as ``infeasible``).
     vehicle : twin.Vehicle, optional
         Monte Carlo: the vehicle before dispersions (a draw multiplies its aero scales and
         replaces its weight and CG).
@@ -98,16 +103,26 @@ class DispersedFlight:
         reference: Any = None,
         vehicle: Any = None,
         runway: Any = None,
+        schedule: Any = None,
     ) -> None:
         if problem_id not in (ROBUST_MEMBER, MONTECARLO):
             raise ValueError(
                 f"problem_id {problem_id!r}: expected {ROBUST_MEMBER!r} or {MONTECARLO!r}"
             )
-        fixed = (reference, vehicle, runway)
-        if problem_id == ROBUST_MEMBER and (base is None or any(v is not None for v in fixed)):
+        fixed = (reference if schedule is None else schedule, vehicle, runway)
+        if problem_id == ROBUST_MEMBER and (
+            base is None or schedule is not None or any(v is not None for v in fixed)
+        ):
             raise ValueError(f"{ROBUST_MEMBER}: give base only (not reference, vehicle, runway)")
-        if problem_id == MONTECARLO and (base is not None or any(v is None for v in fixed)):
-            raise ValueError(f"{MONTECARLO}: give reference, vehicle and runway (not base)")
+        if problem_id == MONTECARLO and (
+            base is not None
+            or any(v is None for v in fixed)
+            or (reference is not None and schedule is not None)
+        ):
+            raise ValueError(
+                f"{MONTECARLO}: give reference or schedule, vehicle and runway (not base)"
+            )
+        self.schedule = schedule
         self.problem_id = problem_id
         self.dispersions = dispersions
         self.seed = int(seed)
@@ -139,6 +154,8 @@ class DispersedFlight:
             for s in (*TWIN_STATUSES, *RUNWAY_STATUSES)
             if s not in ("ok", "diverged", "timeout", "error")
         )
+        if self.schedule is not None:  # a day outside the schedule's range
+            self.failure_statuses += ("outside_schedule",)
 
     @classmethod
     def robust_member(cls, base: Any, dispersions: Any, seed: int, n: int) -> DispersedFlight:
@@ -148,17 +165,28 @@ class DispersedFlight:
 
     @classmethod
     def montecarlo(
-        cls, reference: Any, vehicle: Any, dispersions: Any, seed: int, n: int, runway: Any
+        cls,
+        reference: Any,
+        vehicle: Any,
+        dispersions: Any,
+        seed: int,
+        n: int,
+        runway: Any,
+        schedule: Any = None,
     ) -> DispersedFlight:
-        """One Monte Carlo flight of ``reference``: ``(index, drawn values...) -> touchdown``
-        (:data:`MONTECARLO`)."""
+        """One Monte Carlo flight of ``reference`` (or of ``schedule``'s i-loads for the day, with
+        ``reference`` None): ``(index, drawn values...) -> touchdown`` (:data:`MONTECARLO`)."""
         return cls(
-            MONTECARLO, dispersions, seed, n, reference=reference, vehicle=vehicle, runway=runway
-        )
+            MONTECARLO, dispersions, seed, n, reference=reference, vehicle=vehicle,
+            runway=runway, schedule=schedule,
+        )  # fmt: skip
 
     def __getstate__(self) -> dict[str, Any]:
         keep = ("problem_id", "dispersions", "seed", "n", "base", "reference", "vehicle", "runway")
-        return {k: getattr(self, k) for k in keep}
+        state = {k: getattr(self, k) for k in keep}
+        if self.schedule is not None:
+            state["schedule"] = self.schedule
+        return state
 
     def __setstate__(self, state: dict[str, Any]) -> None:
         args = [state.pop(k) for k in ("problem_id", "dispersions", "seed", "n")]
@@ -219,12 +247,43 @@ class DispersedFlight:
             )
         return self.base.outcome(td, time.perf_counter() - t0)
 
+    def _scheduled_reference(self, index: int) -> Any:
+        """The reference of the schedule's i-loads for draw ``index``'s known quantities, or the
+        exception that stops it (outside the schedule, infeasible for ALIP)."""
+        from alip import ILoads, InfeasibleILoads, solve
+        from sbo.landing.schedule import OutsideScheduleError
+        from twin.dispersions import known_before_approach
+
+        known = known_before_approach(self.dispersions.draw(self.seed, index).values)
+        try:
+            vec = self.schedule.iloads_at(known)
+        except OutsideScheduleError as exc:
+            return exc
+        key = tuple(float(v) for v in vec)
+        if self._last is None or self._last[0] != key:
+            try:
+                self._last = (key, solve(ILoads.from_vector(vec)))
+            except InfeasibleILoads as exc:
+                self._last = (key, exc)
+        return self._last[1]
+
     def _evaluate_montecarlo(self, x: np.ndarray) -> Outcome:
-        """Fly draw ``int(x[0])`` of the fixed reference (a failing flight is a status)."""
+        """Fly draw ``int(x[0])`` of the fixed reference, or of the schedule's i-loads for the
+        day (a failing flight is a status)."""
         t0 = time.perf_counter()
         from sbo.landing.montecarlo.summary import TOUCHDOWN_OUTPUTS
 
-        td = self._touchdown(self.reference, int(round(float(x[0]))), self.vehicle)
+        index = int(round(float(x[0])))
+        reference = self.reference
+        if self.schedule is not None:
+            reference = self._scheduled_reference(index)
+            if isinstance(reference, Exception):
+                from sbo.landing.schedule import OutsideScheduleError
+
+                outside = isinstance(reference, OutsideScheduleError)
+                status = "outside_schedule" if outside else "infeasible"
+                return Outcome.failure(status, str(reference), time.perf_counter() - t0)
+        td = self._touchdown(reference, index, self.vehicle)
         y = tuple(float(getattr(td, name)) for name in self.output_names)
         wall = time.perf_counter() - t0
         if not np.all(np.isfinite(y)):
@@ -236,8 +295,10 @@ class DispersedFlight:
 
     def __repr__(self) -> str:
         if self.problem_id == MONTECARLO:
+            scheduled = "" if self.schedule is None else ", schedule=..."
             return (
                 f"DispersedFlight.montecarlo(vehicle={self.vehicle!r}, seed={self.seed}, "
-                f"n={self.n}, turbulence={self.dispersions.turbulence!r}, runway={self.runway!r})"
+                f"n={self.n}, turbulence={self.dispersions.turbulence!r}, runway={self.runway!r}"
+                f"{scheduled})"
             )
         return f"DispersedFlight.robust_member(base={self.base!r}, seed={self.seed}, n={self.n})"

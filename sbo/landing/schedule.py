@@ -282,16 +282,10 @@ class ILoadSchedule:
             j = min(int(np.searchsorted(nodes, x, side="right")) - 1, len(nodes) - 2)
             weights.append((j, (x - nodes[j]) / (nodes[j + 1] - nodes[j])))
         grid = np.asarray(self.iloads, dtype=float).reshape(*(len(n) for n in self.nodes), -1)
-        out = np.zeros(grid.shape[-1])
-        for corner in itertools.product((0, 1), repeat=len(weights)):
-            w = 1.0
-            idx = []
-            for (j, t), c in zip(weights, corner, strict=True):
-                w *= t if c else 1.0 - t
-                idx.append(j + c)
-            if w != 0.0:
-                out += w * grid[tuple(idx)]
-        return out
+        # successive lerps along each variable: exact at a node and where the corners agree
+        for j, t in weights:
+            grid = _lerp(grid[j], grid[j + 1], t)
+        return grid
 
     def cells(self) -> list[ScheduleCell]:
         """The bands between neighbouring nodes, in C order."""
@@ -326,6 +320,15 @@ class ILoadSchedule:
     def _point_text(self, i: int) -> str:
         point = list(itertools.product(*self.nodes))[i]
         return ", ".join(f"{v}={x:g}" for v, x in zip(self.variables, point, strict=True))
+
+
+def _lerp(a: np.ndarray, b: np.ndarray, t: float) -> np.ndarray:
+    """``a + t (b - a)``, exactly ``a`` at t = 0 and ``b`` at t = 1."""
+    if t == 0.0:
+        return a.copy()
+    if t == 1.0:
+        return b.copy()
+    return a + t * (b - a)
 
 
 def _check_variables(variables: Sequence[str]) -> None:

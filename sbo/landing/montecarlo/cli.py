@@ -30,6 +30,13 @@ PROG = "python -m sbo.montecarlo"
 def build_parser() -> argparse.ArgumentParser:
     p = OneLineParser(prog=PROG, description=__doc__.split("\n\n")[0])
     p.add_argument("--iloads", default="nominal", help="'nominal' or a JSON/TOML i-load file")
+    p.add_argument(
+        "--schedule",
+        default=None,
+        metavar="TOML",
+        help="fly an i-load schedule ([schedule] table) instead of --iloads: each day the "
+        "i-loads for its weight and forecast headwind",
+    )
     p.add_argument("--aero", default="", help="aero scales, e.g. drag=1.11,lift=0.99")
     p.add_argument("--n", type=positive_int, default=1000, help="flights (default 1000)")
     p.add_argument("--dispersions", default=None, metavar="TOML", help="dispersion file")
@@ -98,6 +105,13 @@ def _config(args: argparse.Namespace) -> Any:
 
     seed = check_seed(args.seed, "--seed")
     iloads = load_iloads_arg(args.iloads)
+    schedule = None
+    if args.schedule is not None:
+        from sbo.landing.schedule import ILoadSchedule
+
+        if args.iloads != "nominal":
+            raise ValueError("--schedule: fly a schedule or --iloads, not both")
+        schedule = ILoadSchedule.from_file(args.schedule)
     try:
         vehicle = Vehicle(**(parse_aero(args.aero) if args.aero else {}))
     except ValueError as exc:  # name the flag: a scale outside the twin's range
@@ -109,7 +123,12 @@ def _config(args: argparse.Namespace) -> Any:
     if args.turbulence is not None:
         dispersions = Dispersions(sources=dispersions.sources, turbulence=args.turbulence)
     return MonteCarloConfig(
-        iloads=iloads, vehicle=vehicle, dispersions=dispersions, n=args.n, seed=seed
+        iloads=iloads,
+        vehicle=vehicle,
+        dispersions=dispersions,
+        n=args.n,
+        seed=seed,
+        schedule=schedule,
     )
 
 
@@ -146,10 +165,14 @@ def main(argv: list[str] | None = None) -> int:
         config = _config(args)
         requirements = _requirements(args, config)
         day_classes()  # the per-class bands are read before flying, so a bad table fails first
-        try:
-            reference = solve(config.iloads)
-        except InfeasibleILoads as exc:
-            raise ValueError(f"--iloads: ALIP cannot plan these i-loads: {exc}") from None
+        reference = None
+        if config.schedule is None:
+            try:
+                reference = solve(config.iloads)
+            except InfeasibleILoads as exc:
+                raise ValueError(f"--iloads: ALIP cannot plan these i-loads: {exc}") from None
+        else:
+            _check_schedule_nodes(config.schedule)
         problem = flight_problem(config, reference)
         out.mkdir(parents=True, exist_ok=True)
         evaluator = options.open()
@@ -161,6 +184,24 @@ def main(argv: list[str] | None = None) -> int:
     except (ValueError, ILoadsError, DispersionsError, EvaluatorError, StoreError, OSError) as exc:
         return fail(PROG, exc)
     return _fly(args, config, reference, store, evaluator, out, requirements)
+
+
+def _check_schedule_nodes(schedule: Any) -> None:
+    """Every node's i-load set is one ALIP can plan (a day between nodes may still fail)."""
+    import itertools
+
+    from alip import ILoads, InfeasibleILoads, solve
+
+    for i, (point, vec) in enumerate(
+        zip(itertools.product(*schedule.nodes), schedule.iloads, strict=True)
+    ):
+        try:
+            solve(ILoads.from_vector(vec))
+        except InfeasibleILoads as exc:
+            where = ", ".join(f"{v}={x:g}" for v, x in zip(schedule.variables, point, strict=True))
+            raise ValueError(
+                f"--schedule: node[{i}] ({where}): ALIP cannot plan its i-loads: {exc}"
+            ) from None
 
 
 def _requirements(args: argparse.Namespace, config: Any) -> Any:
@@ -245,12 +286,23 @@ def _publish(
     verdict = decide.judge(requirements, flights, confidence, config.seed)
     looks = looks or decide.one_look(config, verdict, args.confidence)
     by_class = verdict_by_class(requirements, flights, confidence, config.seed)
+    scheduled = {}
+    if config.schedule is not None:
+        from sbo.landing.montecarlo.by_cell import verdict_by_cell
+
+        scheduled = {
+            "schedule": config.schedule.to_dict(),
+            "verdict_by_cell": verdict_by_cell(
+                config.schedule, requirements, flights, confidence, config.seed
+            ),
+        }
     summary = write_summary(
         flights,
         config,
         out / "summary.json",
         extra={
-            "iloads": config.iloads.to_dict(),
+            **scheduled,
+            "iloads": None if config.schedule is not None else config.iloads.to_dict(),
             "vehicle": repr(config.vehicle),
             "seed": config.seed,
             "source": source_state(),
@@ -259,8 +311,14 @@ def _publish(
             "verdict_by_class": by_class,
         },
     )
-    title = f"Monte Carlo: {args.iloads} i-loads, {config.dispersions.turbulence} turbulence"
+    flown = f"schedule {args.schedule}" if config.schedule is not None else f"{args.iloads} i-loads"
+    title = f"Monte Carlo: {flown}, {config.dispersions.turbulence} turbulence"
     section = decide.verdict_markdown(verdict, looks)
+    if config.schedule is not None:
+        from sbo.landing.montecarlo.by_cell import cell_table_markdown
+
+        section += "\n## Requirements verdict by schedule cell\n\n" + _CELL_NOTE + "\n\n"
+        section += cell_table_markdown(summary["verdict_by_cell"])
     section += "\n## Requirements verdict by day class\n\n" + _CLASS_NOTE + "\n\n"
     section += class_matrix_markdown(by_class)
     report = write_report(flights, summary, out, config.runway, config.limits, title, section)
@@ -272,6 +330,10 @@ def _publish(
     print(f"{PROG}: report: {report} and {html.name}")
     print(f"\n{looks.line()}\n{verdict.to_markdown()}", end="")
     print("\n" + "\n".join(class_lines(by_class)))
+    if config.schedule is not None:
+        from sbo.landing.montecarlo.by_cell import cell_lines
+
+        print("\n".join(cell_lines(summary["verdict_by_cell"])))
     return 0
 
 
@@ -280,6 +342,14 @@ _CLASS_NOTE = (
     "The same verdict over the flights of each day-class band, at the same confidence as the "
     "table above: a diagnostic of where the design fails, not corrected for the number of "
     "bands, and not used to stop the looks. A band with few flights is mostly undecided."
+)
+
+
+#: What the per-cell tables of a scheduled run are (report.md, docs/robust.md).
+_CELL_NOTE = (
+    "The verdict over the days whose known quantities (weight, forecast headwind) fall in each "
+    "cell of the schedule, at the same confidence as the table above. Each cell is a band the "
+    "schedule is designed for and verified on; a cell's demonstrated holds for that cell alone."
 )
 
 
@@ -302,8 +372,8 @@ def _write_html(
     figures = write_verdict_figures(requirements, verdict, flights, out)
     source = summary["source"]
     run = {
-        "i-loads": args.iloads,
-        "i-load values": summary["iloads"],
+        "i-loads": args.schedule if config.schedule is not None else args.iloads,
+        "i-load values": summary["iloads"] if summary["iloads"] else summary.get("schedule"),
         "aero": args.aero or "nominal",
         "turbulence": config.dispersions.turbulence,
         "dispersions": args.dispersions or "default",

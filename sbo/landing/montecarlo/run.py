@@ -64,7 +64,7 @@ class MonteCarloConfig:
     Attributes
     ----------
     iloads : alip.ILoads
-        The i-load set.
+        The i-load set (with ``schedule``: not flown, kept as the run's nominal).
     vehicle : twin.Vehicle
         The vehicle before dispersions.
     dispersions : twin.Dispersions
@@ -77,6 +77,8 @@ class MonteCarloConfig:
         Runway geometry.
     limits : Limits
         Limits of the exceedance probabilities.
+    schedule : sbo.landing.schedule.ILoadSchedule, optional
+        Fly each day the schedule's i-loads for its known quantities instead of ``iloads``.
     """
 
     iloads: Any
@@ -86,6 +88,7 @@ class MonteCarloConfig:
     seed: int = 0
     runway: Runway = field(default_factory=Runway)
     limits: Limits = field(default_factory=Limits)
+    schedule: Any = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.n, int) or isinstance(self.n, bool) or self.n < 1:
@@ -95,8 +98,10 @@ class MonteCarloConfig:
 
     def fingerprint(self, problem: DispersedFlight) -> dict[str, Any]:
         """What must match for ``--resume`` (``n`` may grow: more flights of the same draws)."""
+        scheduled = {} if self.schedule is None else {"schedule": self.schedule.to_dict()}
         return fingerprint_of(
             problem,
+            **scheduled,
             iloads=self.iloads.to_dict(),
             vehicle=repr(self.vehicle),
             dispersions=self.dispersions.to_dict(),
@@ -107,10 +112,12 @@ class MonteCarloConfig:
 
 
 def flight_problem(config: MonteCarloConfig, reference: Any) -> DispersedFlight:
-    """The problem of one flight of the run: :meth:`DispersedFlight.montecarlo` of ``reference``."""
+    """The problem of one flight of the run: :meth:`DispersedFlight.montecarlo` of ``reference``
+    (of ``config.schedule``, with ``reference`` None, for a scheduled run)."""
     return DispersedFlight.montecarlo(
-        reference, config.vehicle, config.dispersions, config.seed, config.n, config.runway
-    )
+        reference, config.vehicle, config.dispersions, config.seed, config.n, config.runway,
+        schedule=config.schedule,
+    )  # fmt: skip
 
 
 def flight_of(rec: EvaluationRecord) -> Flight:
