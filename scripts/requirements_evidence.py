@@ -32,6 +32,10 @@ from pathlib import Path
 from typing import Any
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "scripts"))
+
+from docblocks import block_of, markers, replace_block  # noqa: E402,F401  (re-exported)
+
 PARTS = ROOT / "docs" / "results" / "requirements"
 #: Design name -> ``--iloads`` argument (relative to the repository) and its description.
 DESIGNS: dict[str, tuple[str, str]] = {
@@ -54,11 +58,6 @@ PACKAGES = ("jsbsim", "casadi", "numpy", "scipy", "torch", "matplotlib")
 BLOCK = "requirements-evidence"
 HEADLINE = "requirements-evidence-headline"
 QUICK = {"min_flights": 40, "n": 80, "batch_flights": 20}
-
-
-def markers(name: str) -> tuple[str, str]:
-    """The lines that open and close a generated block."""
-    return f"<!-- BEGIN GENERATED: {name} -->", f"<!-- END GENERATED: {name} -->"
 
 
 def _csv(text: str, allowed: Any) -> list[str] | None:
@@ -299,22 +298,6 @@ def render_blocks(
     readme = [table, "", f"Each case: `{parts[0]['command']}` (design and turbulence varied); "
               f"all of them: {how}. Per requirement and day class: docs/requirements.md."]  # fmt: skip
     return "\n".join(docs), "\n".join(readme) + "\n"
-
-
-def replace_block(text: str, name: str, body: str) -> str:
-    """``text`` with the lines between the markers of block ``name`` replaced by ``body``."""
-    begin, end = markers(name)
-    if text.count(begin) != 1 or text.count(end) != 1 or text.index(begin) > text.index(end):
-        raise ValueError(f"block {name!r}: need one {begin!r} line before one {end!r} line")
-    head, rest = text.split(begin, 1)
-    _, tail = rest.split(end, 1)
-    return f"{head}{begin}\n{body.rstrip()}\n{end}{tail}"
-
-
-def block_of(text: str, name: str) -> str:
-    """The text between the markers of block ``name`` (without the marker lines)."""
-    begin, end = markers(name)
-    return text.split(begin, 1)[1].split(end, 1)[0].strip("\n")
 
 
 def render(parts_dir: Path, docs: Path, readme: Path) -> None:
