@@ -216,16 +216,20 @@ def _fmt(v: float | None, spec: str) -> str:
     return "–" if v is None or (isinstance(v, float) and math.isnan(v)) else format(v, spec)
 
 
-def render(parts: list[str]) -> str:
-    """The markdown table of the parts' files (those that exist), one row per class and part."""
+def render(parts: list[str], version: str | None = None) -> str:
+    """The markdown table of the parts' files (those that exist), one row per class and part;
+    STALE when a part was flown with a simulation version other than ``version`` (default:
+    the current code's)."""
     docs = [json.loads((OUT_DIR / f"{p}.json").read_text()) for p in parts]
     docs = [d for d in docs if d.get("classes")]
     if not docs:
         return "_No guidance-study results yet: run `scripts/guidance_study.py`._\n"
     d0 = docs[0]
     prov = d0.get("provenance", {})
-    stale = stale_note([d.get("provenance", {}).get("simulation_version") for d in docs],
-                       simulation_version())  # fmt: skip
+    stale = stale_note(
+        [d.get("provenance", {}).get("simulation_version") for d in docs],
+        version or simulation_version(),
+    )
     lines = [
         *([stale, ""] if stale else []),
         f"Nominal i-loads, moderate turbulence, draws 0..{d0['n'] - 1} of seed {d0['seed']} of "

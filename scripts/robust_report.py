@@ -10,6 +10,12 @@ from typing import Any
 DESIGNS = ("nominal", "still-air optimum", "robust optimum")
 
 
+def _block(name: str, lines: list[str]) -> list[str]:
+    """``lines`` between the markers of the generated block ``name`` (scripts/docblocks.py;
+    ``python scripts/publish.py`` re-renders them with their provenance and STALE note)."""
+    return [f"<!-- BEGIN GENERATED: {name} -->", *lines, f"<!-- END GENERATED: {name} -->"]
+
+
 def _f(v: Any, digits: int = 3) -> str:
     if v is None:
         return "–"
@@ -179,31 +185,41 @@ def render(doc: dict) -> str:
         "optimisation) per i-load set, `python -m sbo.montecarlo --seed "
         f"{b['heldout_seed']} --n {b['heldout']} --turbulence {b['turbulence']}`.",
         "",
-        "| run | evaluations | flights | wall, s | best loss | stop |",
-        "|---|---|---|---|---|---|",
-        f"| still air | {opt['still']['n_evaluations']} | {opt['still']['n_evaluations']} | "
-        f"{opt['still']['wall_s']:.0f} | {_f(opt['still']['best']['loss'])} (one still-air "
-        f"flight) | {opt['still']['stop_reason']} |",
-        f"| robust | {opt['robust']['n_evaluations']} | "
-        f"{opt['robust']['n_evaluations'] * b['robust']} | {opt['robust']['wall_s']:.0f} | "
-        f"{_f(opt['robust']['best']['loss'])} (CVaR over the N draws) | "
-        f"{opt['robust']['stop_reason']} |",
+        *_block(
+            "robust-runs",
+            [
+                "| run | evaluations | flights | wall, s | best loss | stop |",
+                "|---|---|---|---|---|---|",
+                f"| still air | {opt['still']['n_evaluations']} | {opt['still']['n_evaluations']} | "
+                f"{opt['still']['wall_s']:.0f} | {_f(opt['still']['best']['loss'])} (one still-air "
+                f"flight) | {opt['still']['stop_reason']} |",
+                f"| robust | {opt['robust']['n_evaluations']} | "
+                f"{opt['robust']['n_evaluations'] * b['robust']} | {opt['robust']['wall_s']:.0f} | "
+                f"{_f(opt['robust']['best']['loss'])} (CVaR over the N draws) | "
+                f"{opt['robust']['stop_reason']} |",
+            ],
+        ),
         "",
         "## Held-out comparison",
         "",
-        _verdict(doc),
-        "",
-        "Per-flight landing loss (failures at the worst-case loss, column `failed`):",
-        "",
-        *_loss_table(doc),
+        *_block(
+            "robust-heldout",
+            [
+                _verdict(doc),
+                "",
+                "Per-flight landing loss (failures at the worst-case loss, column `failed`):",
+                "",
+                *_loss_table(doc),
+            ],
+        ),
         "",
         "Touchdown outputs over the landed flights (`sbo.landing.montecarlo` summary):",
         "",
-        *_output_table(doc),
+        *_block("robust-outputs", _output_table(doc)),
         "",
         "Exceedance probabilities (`sbo.landing.montecarlo` summary):",
         "",
-        *_exceedance_table(doc),
+        *_block("robust-exceedance", _exceedance_table(doc)),
         "",
         "## Surrogate target (`robust.surrogate`)",
         "",
@@ -215,9 +231,7 @@ def render(doc: dict) -> str:
         f"{b['compare_iterations']}`, loop seeds {b['compare_seeds']}, held-out "
         f"{b['compare_heldout']} draws of seed {b['heldout_seed']}:",
         "",
-        *_compare(doc),
-        "",
-        *_choice(doc),
+        *_block("robust-surrogate", [*_compare(doc), "", *_choice(doc)]),
         "",
     ]
     return "\n".join(lines)

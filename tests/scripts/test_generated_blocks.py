@@ -1,0 +1,133 @@
+"""Every generated block of README.md and docs/*.md equals a fresh render of its JSON
+(scripts/publish.py), every block has a generator, and a block whose data were flown with
+another simulation version than the current code's says STALE. Reads JSON only: no flight."""
+
+from __future__ import annotations
+
+import importlib.util
+import shutil
+import sys
+from pathlib import Path
+
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from twin.version import simulation_version
+
+ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "scripts"))
+spec = importlib.util.spec_from_file_location("publish", ROOT / "scripts" / "publish.py")
+publish = importlib.util.module_from_spec(spec)
+sys.modules["publish"] = publish  # (its dataclass looks its module up)
+spec.loader.exec_module(publish)
+
+import docblocks  # noqa: E402
+
+CURRENT = simulation_version()
+OTHER = "0" * 16  # a simulation version no code has
+#: Blocks that do not name their data's simulation version themselves: the README's verdict
+#: headline (byte-identical to its script's output) names docs/requirements.md, whose block does.
+NAMED_ELSEWHERE = {"requirements-evidence-headline"}
+
+
+def _text(block) -> str:
+    return docblocks.block_of((ROOT / block.file).read_text(), block.name)
+
+
+def test_every_block_is_a_fresh_render_of_its_data():
+    assert publish.differing(CURRENT) == [], "run `python scripts/publish.py`"
+
+
+def test_the_studies_section_is_a_fresh_render_of_its_data():
+    assert not publish.studies_section_differs(), "run `python scripts/publish.py`"
+
+
+def test_every_block_in_every_file_has_a_generator():
+    assert publish.unknown_blocks() == []
+    assert {"README.md", "docs/RESULTS.md", "docs/robust.md"} <= {b.file for b in publish.BLOCKS}
+    names = [(b.file, b.name) for b in publish.BLOCKS]
+    assert len(names) == len(set(names))
+
+
+@pytest.mark.parametrize("block", publish.BLOCKS, ids=lambda b: f"{b.file}:{b.name}")
+def test_a_block_of_stale_data_says_stale(block):
+    versions = block.versions()
+    stale = any(docblocks.is_stale(v, CURRENT) for v in versions)
+    text = _text(block)
+    assert ("STALE" in text) == stale, versions
+    if None in versions:
+        assert "STALE (no simulation version recorded)" in text
+    if block.name not in NAMED_ELSEWHERE:
+        for v in {v for v in versions if v}:
+            assert v in text, f"the block names the simulation version {v} of its data"
+
+
+@pytest.mark.parametrize(
+    "block", [b for b in publish.BLOCKS if b.versions()], ids=lambda b: f"{b.file}:{b.name}"
+)
+def test_the_generator_writes_stale_itself(block):
+    recorded = set(block.versions())
+    assert "STALE" in block.render(OTHER)
+    if len(recorded) == 1 and None not in recorded:
+        (version,) = recorded
+        assert "STALE" not in block.render(version)
+
+
+def test_blocks_without_a_twin_say_so():
+    analytic = [b for b in publish.BLOCKS if not b.versions()]
+    assert {b.name for b in analytic} >= {"comparison-ackley10-scratch", "initial-design-levy10"}
+    for b in analytic:
+        assert "STALE" not in _text(b) and "no simulation version applies" in _text(b)
+
+
+def test_the_known_contradictions_are_gone():
+    results = (ROOT / "docs" / "RESULTS.md").read_text()
+    index = docblocks.block_of(results, "results-index")
+    assert "3.21 ft/s" in index and "3.52" not in index  # docs/figures/twin_nominal.json
+    assert "99.9 % / 95.3 %" in index and "94.5" not in index  # the Monte Carlo summaries
+    assert "failed flights 1 vs 0" in index and "21 vs 31" not in results  # docs/robust.json
+
+
+def test_readme_optimisation_figures_are_distributions_or_say_single_run():
+    text = docblocks.block_of((ROOT / "README.md").read_text(), "readme-optimisation")
+    rows = [r for r in text.splitlines() if r.startswith("| `")]
+    assert rows and all(("[" in r and " – " in r) or "single run, seed" in r for r in rows)
+
+
+def test_check_lists_a_differing_block_and_publish_fixes_it(tmp_path, monkeypatch, capsys):
+    for f in publish.FILES:
+        (tmp_path / f).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy(ROOT / f, tmp_path / f)
+    monkeypatch.setattr(publish, "ROOT", tmp_path)
+    readme = tmp_path / "README.md"
+    readme.write_text(docblocks.replace_block(readme.read_text(), "readme-robust", "| 1 | 2 |"))
+    assert publish.main(["--check"]) == 1
+    assert "differs: README.md: readme-robust" in capsys.readouterr().out
+    assert publish.main([]) == 0
+    assert publish.main(["--check"]) == 0
+    assert readme.read_text() == (ROOT / "README.md").read_text()
+    readme.write_text(readme.read_text() + "\n<!-- BEGIN GENERATED: nobody -->\n")
+    assert publish.main(["--check"]) == 2
+    assert "nobody" in capsys.readouterr().err
+
+
+def test_stale_note():
+    assert docblocks.stale_note(["a", "a"], "a") == ""
+    assert docblocks.stale_note([], "a") == ""
+    note = docblocks.stale_note(["b", "a"], "a")
+    assert note.startswith("**STALE**") and "`b`" in note and "now `a`" in note
+    assert "STALE (no simulation version recorded)" in docblocks.stale_note([None], "a")
+
+
+@given(
+    body=st.text(st.characters(exclude_characters="<>\r", exclude_categories=("Cs",))),
+    name=st.from_regex(r"[a-z][a-z0-9-]{0,20}", fullmatch=True),
+)
+def test_replace_then_read_gives_the_body_back(body, name):
+    begin, end = docblocks.markers(name)
+    text = f"head\n{begin}\nold\n{end}\ntail\n"
+    new = docblocks.replace_block(text, name, body)
+    assert docblocks.block_of(new, name) == body.rstrip().strip("\n")
+    assert new.startswith("head\n") and new.endswith(f"{end}\ntail\n")
+    assert docblocks.block_names(new) == [name]
