@@ -1,4 +1,4 @@
-"""The package structure the project promises (README, "Architecture"; docs/INTERFACES.md).
+"""The package structure the project promises (docs/architecture.md; docs/INTERFACES.md).
 
 Four layers, bottom to top, each importing only from the layers below it (under them all,
 ``cli_common``: the command lines' parser and argument types, which imports none of them):
