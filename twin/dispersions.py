@@ -63,7 +63,6 @@ from twin.dispersion_sources import (
     DEFAULT_SOURCES,
     HARD_LIMITS,
     NOMINAL,
-    WIND_LIMITS_KT,
     DispersionsError,
     Source,
     shear_exponent_cap,
@@ -78,10 +77,8 @@ __all__ = [
     "Draw",
     "Source",
     "day_class",
-    "KNOWN_BEFORE_APPROACH",
     "day_classes",
     "flight_inputs",
-    "known_before_approach",
 ]
 
 #: Day classes of the per-class verdict tables: ``{source name: ((lo, hi, label), ...)}``, each
@@ -117,32 +114,6 @@ def day_class(name: str, value: float) -> str | None:
 def day_classes(values: Mapping[str, float]) -> dict[str, str | None]:
     """``{source name: label}`` of a draw's values (e.g. :attr:`Draw.values`)."""
     return {name: day_class(name, float(values[name])) for name in DAY_CLASSES}
-
-
-#: What is known of a day before the approach, the quantities an i-load schedule may read: the
-#: landing weight (exact) and the forecast headwind (:func:`known_before_approach`).
-KNOWN_BEFORE_APPROACH: tuple[str, ...] = ("weight_lb", "headwind_kt")
-
-
-def known_before_approach(values: Mapping[str, float]) -> dict[str, float]:
-    """The day's quantities known before the approach, from a draw's ``values``.
-
-    ``weight_lb`` is the drawn weight (the landing weight is known); ``headwind_kt`` is the
-    forecast: the drawn (flown) headwind plus ``headwind_forecast_error_kt``, clipped to the
-    landing wind limits (a forecast beyond them would wave the landing off, and the days of a
-    set lie within them). The error does not change the flight; it is the part of the wind a
-    schedule cannot know.
-
-    Examples
-    --------
-    >>> known_before_approach(
-    ...     {"weight_lb": 2.1e5, "headwind_kt": 23.0, "headwind_forecast_error_kt": 4.0}
-    ... )
-    {'weight_lb': 210000.0, 'headwind_kt': 25.0}
-    """
-    lo, hi = WIND_LIMITS_KT["headwind_kt"]
-    forecast = float(values["headwind_kt"]) + float(values["headwind_forecast_error_kt"])
-    return {"weight_lb": float(values["weight_lb"]), "headwind_kt": min(max(forecast, lo), hi)}
 
 
 def _day_set(name: object) -> Mapping[str, Source]:

@@ -77,7 +77,7 @@ class DispersedFlight:
         Monte Carlo: the planned trajectory (ALIP solved once for the i-loads).
     schedule : sbo.landing.schedule.ILoadSchedule, optional
         Monte Carlo, instead of ``reference``: each flight flies the i-loads the schedule gives
-        its day's known quantities (:func:`twin.dispersions.known_before_approach`), planned by
+        its day's known quantities (:func:`twin.forecast.known_before_approach`), planned by
         ALIP for that flight (a day outside the schedule's range fails as ``outside_schedule``,
         an i-load set ALIP cannot plan as ``infeasible``).
     vehicle : twin.Vehicle, optional
@@ -252,7 +252,7 @@ class DispersedFlight:
         exception that stops it (outside the schedule, infeasible for ALIP)."""
         from alip import ILoads, InfeasibleILoads, solve
         from sbo.landing.schedule import OutsideScheduleError
-        from twin.dispersions import known_before_approach
+        from twin.forecast import known_before_approach
 
         known = known_before_approach(self.dispersions.draw(self.seed, index).values)
         try:

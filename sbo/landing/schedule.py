@@ -3,7 +3,7 @@
 The orbiter did not fly one i-load set on every day: it had weight-dependent i-load sets and chose
 its aim point from the day's winds (docs/robust.md, "I-load schedule"). An
 :class:`ILoadSchedule` holds i-load sets at the nodes of a rectilinear grid over some of the
-quantities known before the approach (:data:`twin.dispersions.KNOWN_BEFORE_APPROACH`: the
+quantities known before the approach (:data:`twin.forecast.KNOWN_BEFORE_APPROACH`: the
 landing weight ``weight_lb`` and the forecast headwind ``headwind_kt``) and gives a day the
 i-loads **interpolated multilinearly** between the nodes around it
 (:meth:`ILoadSchedule.iloads_at`). A day outside the grid's range is **refused**
@@ -264,7 +264,7 @@ class ILoadSchedule:
         Parameters
         ----------
         known : mapping
-            At least the schedule's variables (e.g. :func:`twin.dispersions.known_before_approach`).
+            At least the schedule's variables (e.g. :func:`twin.forecast.known_before_approach`).
 
         Raises
         ------

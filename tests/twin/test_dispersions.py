@@ -310,7 +310,7 @@ def test_forecast_error_is_drawn_last_and_changes_no_other_value():
 
 
 def test_known_before_approach_is_the_weight_and_the_clipped_forecast():
-    from twin.dispersions import KNOWN_BEFORE_APPROACH, known_before_approach
+    from twin.forecast import KNOWN_BEFORE_APPROACH, known_before_approach
 
     d = Dispersions.default()
     for i in range(50):

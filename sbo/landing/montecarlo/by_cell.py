@@ -2,7 +2,7 @@
 
 A schedule (:class:`sbo.landing.schedule.ILoadSchedule`) is designed for, and verified on, the
 bands between its nodes: its cells. Each flight belongs to the cell of its day's known quantities
-(:func:`twin.dispersions.known_before_approach`: the weight and the *forecast* headwind, not the
+(:func:`twin.forecast.known_before_approach`: the weight and the *forecast* headwind, not the
 flown one), and each cell's flights are judged like the whole run
 (:func:`sbo.landing.montecarlo.decide.judge`, the failed-flight rule included) at the overall
 verdict's confidence. A cell's ``demonstrated`` holds for that cell at that confidence.
@@ -31,7 +31,7 @@ OUTSIDE_CELL = "outside"
 def split_by_cell(schedule: Any, flights: Sequence[Flight]) -> dict[str, list[Flight]]:
     """The flights of each cell (every cell present, in the schedule's order), then
     :data:`OUTSIDE_CELL` if some flight's day lies outside the range."""
-    from twin.dispersions import known_before_approach
+    from twin.forecast import known_before_approach
 
     cells = schedule.cells()
     out: dict[str, list[Flight]] = {c.label: [] for c in cells}
