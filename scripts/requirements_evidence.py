@@ -37,7 +37,8 @@ sys.path.insert(0, str(ROOT / "scripts"))
 from docblocks import block_of, markers, replace_block  # noqa: E402,F401  (re-exported)
 
 PARTS = ROOT / "docs" / "results" / "requirements"
-#: Design name -> ``--iloads`` argument (relative to the repository) and its description.
+#: Design name -> ``--iloads`` argument (relative to the repository; ``schedule:<path>`` flies
+#: an i-load schedule with ``--schedule``) and its description.
 DESIGNS: dict[str, tuple[str, str]] = {
     "nominal": ("nominal", "nominal i-loads"),
     "still-air": ("docs/results/designs/still-air.toml", "still-air optimum"),
@@ -82,11 +83,19 @@ def case_command(
     day_file = DAY_SETS[s.get("day_set", "limits")]
     days = [] if day_file is None else ["--dispersions", day_file]
     return [
-        "-m", "twin.montecarlo", *days, "--iloads", DESIGNS[design][0], "--turbulence", turbulence,
+        "-m", "twin.montecarlo", *days, *_design_flags(design), "--turbulence", turbulence,
         "--until-decided", "--min-flights", str(s["min_flights"]), "--n", str(s["n"]),
         "--batch-flights", str(s["batch_flights"]), "--workers", str(workers),
         "--seed", str(s["seed"]), "--out", str(out), "--quiet",
     ]  # fmt: skip
+
+
+def _design_flags(design: str) -> list[str]:
+    """``--iloads ARG`` or, for a ``schedule:<path>`` design, ``--schedule PATH``."""
+    arg = DESIGNS[design][0]
+    if arg.startswith("schedule:"):
+        return ["--schedule", arg.removeprefix("schedule:")]
+    return ["--iloads", arg]
 
 
 def _packages() -> dict[str, str | None]:
@@ -97,7 +106,8 @@ def _packages() -> dict[str, str | None]:
 
 def _compact_rows(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
     keep = ("name", "quantity", "unit", "bound", "level", "status", "n", "k", "p_hat", "upper",
-            "margin", "margin_lo", "margin_hi", "more_flights", "note")  # fmt: skip
+            "margin", "margin_lo", "margin_hi", "margin_landed", "more_flights",
+            "note")  # fmt: skip
     return [{k: r.get(k) for k in keep} for r in rows]
 
 
@@ -123,6 +133,7 @@ def make_part(
         "description": DESIGNS[design][1],
         "iloads_arg": DESIGNS[design][0],
         "iloads": summary["iloads"],
+        **({"schedule": summary["schedule"]} if summary.get("schedule") else {}),
         "turbulence": turbulence,
         "day_set": settings.get("day_set", "limits"),
         "settings": settings,
@@ -153,12 +164,15 @@ def _up_to_date(part_path: Path, design: str, settings: dict, version: str) -> b
     except (OSError, ValueError):
         return False
     arg = DESIGNS[design][0]
-    iloads = load_iloads_arg(arg if arg == "nominal" else str(ROOT / arg)).to_dict()
-    return (
-        part.get("settings") == settings
-        and part.get("simulation_version") == version
-        and part.get("iloads") == iloads
-    )
+    if arg.startswith("schedule:"):
+        from sbo.landing.schedule import ILoadSchedule
+
+        flown = ILoadSchedule.from_file(ROOT / arg.removeprefix("schedule:")).to_dict()
+        same = part.get("schedule") == json.loads(json.dumps(flown))
+    else:
+        iloads = load_iloads_arg(arg if arg == "nominal" else str(ROOT / arg)).to_dict()
+        same = part.get("iloads") == iloads
+    return part.get("settings") == settings and part.get("simulation_version") == version and same
 
 
 def fly_case(
@@ -233,16 +247,18 @@ def _case_markdown(part: dict, version: str) -> str:
         f"looks; {'decided' if looks['decided'] else 'cap reached, undecided'}).",
         "",
         "| requirement | bound | level | verdict | k/N | P(violate) upper bound | "
-        "margin at level (CI) |",
-        "|---|---|---:|---|---:|---:|---:|",
+        "margin at level (CI) | landed margin |",
+        "|---|---|---:|---|---:|---:|---:|---:|",
     ]
     for r in part["rows"]:
         if r["status"] == "not evaluated":
-            stats = ["–", "–", "–"]
+            stats = ["–", "–", "–", "–"]
         else:
             unit = "" if r["unit"] in ("", "-") else f" {r['unit']}"
             m = margin_text(r).replace(" (", f"{unit} (", 1)
-            stats = [f"{r['k']}/{r['n']}", f"{100 * r['upper']:.3g} %", m]
+            landed = r.get("margin_landed")
+            landed_text = "–" if landed is None else f"{landed:.3g}{unit}"
+            stats = [f"{r['k']}/{r['n']}", f"{100 * r['upper']:.3g} %", m, landed_text]
         cells = [r["name"], r["bound"], f"{100 * r['level']:g} %", r["status"], *stats]
         lines.append("| " + " | ".join(cells) + " |")
     lines += ["", class_matrix_markdown(part["verdict_by_class"]).rstrip("\n"), ""]
