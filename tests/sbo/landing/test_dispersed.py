@@ -96,7 +96,7 @@ def test_arguments_of_the_other_configuration_are_refused(montecarlo):
         DispersedFlight("landing", d, 0, 1, base=LandingProblem())
     with pytest.raises(ValueError, match="give base only"):
         DispersedFlight(ROBUST_MEMBER, d, 0, 1, base=LandingProblem(), runway=Runway())
-    with pytest.raises(ValueError, match="give reference, vehicle and runway"):
+    with pytest.raises(ValueError, match="give reference or schedule, vehicle and runway"):
         DispersedFlight(MONTECARLO, d, 0, 1, reference=montecarlo.reference)
     with pytest.raises(TypeError, match="vector"):
         DispersedFlight.robust_member(LandingProblem(), d, 0, 1).vector(0)
