@@ -13,7 +13,7 @@ design, store, evaluator, stopping, history, resume).
 gradient search, failure policy ``[loop] failure_policy``), the ``ensemble`` (K-member MLP
 ensemble, Thompson sampling or LCB on the objective, TuRBO trust region, ``--batch q``;
 :mod:`sbo.methods.ensemble`, docs/ensemble.md) and every baseline (Sobol search, the BoTorch
-GPs, CMA-ES, HEBO), each with one line on what it is (``python -m sbo.optimize --help``).
+GPs, TuRBO-1 and SCBO, CMA-ES, HEBO), each with one line on what it is (``python -m sbo.optimize --help``).
 
 A baseline's options come from the ``[method]`` table of the config (e.g. ``sigma0 = 0.1``);
 its seed is derived from the run's seed (:func:`baseline_seed`). The ensemble's options come from
@@ -135,6 +135,16 @@ REGISTRY: dict[str, MethodSpec] = {
             "BoTorch multi-output GP on the outputs, MC objective, x p(ok|x)",
             _B + "botorch_feasible:BoTorchComposite",
             needs_objective=True,
+        ),
+        MethodSpec(
+            "turbo",
+            "TuRBO-1: GP Thompson sampling in a trust region, candidates with p(ok|x) >= 0.5",
+            _B + "turbo:TuRBO",
+        ),
+        MethodSpec(
+            "scbo",
+            "SCBO: TuRBO-1 with the failure as a GP-modelled constraint c(x) <= 0",
+            _B + "scbo:SCBO",
         ),
         MethodSpec(
             "cmaes",

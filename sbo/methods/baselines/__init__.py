@@ -1,5 +1,5 @@
-"""Baselines: Sobol quasi-random search, BoTorch GP (penalised, constrained, composite), CMA-ES
-(rank-last, resample) and HEBO; in the product behind ``--method`` (:mod:`sbo.methods`).
+"""Baselines: Sobol quasi-random search, BoTorch GP (penalised, constrained, composite), TuRBO-1
+and SCBO (trust-region Thompson sampling), CMA-ES (rank-last, resample) and HEBO; in the product behind ``--method`` (:mod:`sbo.methods`).
 
 Each is a :class:`Baseline` (ask/tell in the unit cube) that continues from the surrogate loop's
 initial data; :class:`sbo.methods.driver.BaselineMethod` drives one through the loop's machinery
@@ -24,7 +24,9 @@ from sbo.methods.baselines.common import (
     to_unit,
 )
 from sbo.methods.baselines.hebo_search import HEBOConstrained, HEBOSearch
+from sbo.methods.baselines.scbo import SCBO
 from sbo.methods.baselines.sobol_search import SobolSearch
+from sbo.methods.baselines.turbo import TuRBO
 from sbo.store.keys import baseline_key
 
 __all__ = [
@@ -36,7 +38,9 @@ __all__ = [
     "CMAESSearch",
     "HEBOConstrained",
     "HEBOSearch",
+    "SCBO",
     "SobolSearch",
+    "TuRBO",
     "baseline_key",
     "initial_records",
     "record_loss",

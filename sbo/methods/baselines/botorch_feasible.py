@@ -11,14 +11,18 @@ fitting (fresh GP per proposal, warm-started hyper-parameters, seeded ``optimize
   acquisition is ``log EI(x) + log p(ok | x)``, i.e. EI x p(ok | x), the classic constrained
   EI (Gardner et al. 2014; Gelbart et al. 2014) with a classifier instead of a GP on constraint
   values (a failed simulation returns no constraint value to regress on). Until a failure has
-  been seen (or when every point failed) the classifier is not used: plain LogEI.
+  been seen the classifier is not used: plain LogEI. Since issue 23 the default objective
+  acquisition is ``qLogNoisyExpectedImprovement`` (``acquisition = "qlognei"``; ``"qlogei"``
+  keeps the LogEI above) and, while no point is feasible, ``qLogProbabilityOfFeasibility`` of
+  the feasibility GP (:class:`~sbo.methods.baselines.botorch_gp.BoTorchGP`).
 * :class:`BoTorchComposite` (``botorch-composite``): the same feasibility treatment, but the
   objective model is a multi-output GP on the simulated **outputs** (``SingleTaskGP`` with one
   independent Matern-5/2 ARD GP per output, ``Standardize(m=n)``) and the known objective
   (:class:`sbo.Objective`: weighted scaled MAE to the targets; its bound penalty is 0 inside the
   box, where every proposal lies) is applied to posterior samples through a
-  ``GenericMCObjective``; acquisition ``qLogExpectedImprovement`` (q = 1, quasi-MC with
-  ``mc_samples`` Sobol base samples, seeded) of ``-loss``, times ``p(ok | x)``. It sees what the
+  ``GenericMCObjective``; acquisition ``qLogNoisyExpectedImprovement`` (default; baseline: the
+  successful points) or, with ``acquisition = "qlogei"``, ``qLogExpectedImprovement`` (q = 1,
+  quasi-MC with ``mc_samples`` Sobol base samples, seeded) of ``-loss``, times ``p(ok | x)``. It sees what the
   surrogate loop sees: the outputs, the objective and which points failed.
 """
 
@@ -84,7 +88,9 @@ class BoTorchConstrained(BoTorchGP):
         s = super().settings()
         s.update(
             failure_policy="exclude + feasibility classifier (sbo.feasibility)",  # label as published
-            acquisition="LogEI x p(ok|x)",
+            acquisition_function="LogEI x p(ok|x)"
+            if self.acquisition == "qlogei"
+            else "qLogNEI x p(ok|x); qLogPoF of the feasibility GP until a point is feasible",
             feasibility_weight=self.feasibility_weight,
         )
         return s
@@ -127,25 +133,24 @@ class BoTorchComposite(BoTorchConstrained):
     ) -> None:
         if "outcome" in options:
             raise ValueError("BoTorchComposite models the outputs; outcome does not apply")
-        super().__init__(d, seed, **options)
-        if mc_samples < 1:
-            raise ValueError(f"mc_samples must be >= 1, got {mc_samples}")
+        super().__init__(d, seed, mc_samples=mc_samples, **options)
         self.objective = objective
-        self.mc_samples = int(mc_samples)
 
     def settings(self) -> dict:
         s = super().settings()
         s.pop("outcome")
         s.update(
             model="multi-output GP on the outputs (SingleTaskGP, Standardize(m=n))",
-            acquisition="qLogEI of -objective(outputs) (GenericMCObjective) x p(ok|x)",
-            mc_samples=self.mc_samples,
+            acquisition_function=(
+                "qLogEI" if self.acquisition == "qlogei" else "qLogNEI (qLogPoF until feasible)"
+            )
+            + " of -objective(outputs) (GenericMCObjective) x p(ok|x)",
         )
         return s
 
     def _objective_acquisition(self, U: np.ndarray, loss: np.ndarray, seed: int) -> Any:
         import torch
-        from botorch.acquisition import qLogExpectedImprovement
+        from botorch.acquisition import qLogExpectedImprovement, qLogNoisyExpectedImprovement
         from botorch.acquisition.objective import GenericMCObjective
         from botorch.models import SingleTaskGP
         from botorch.models.transforms.outcome import Standardize
@@ -165,6 +170,10 @@ class BoTorchComposite(BoTorchConstrained):
 
         mc_objective = GenericMCObjective(neg_loss)
         sampler = SobolQMCNormalSampler(torch.Size([self.mc_samples]), seed=seed % 2**31)
+        if self.acquisition == "qlognei":
+            return qLogNoisyExpectedImprovement(
+                model, X_baseline=X, sampler=sampler, objective=mc_objective, prune_baseline=True
+            )
         return qLogExpectedImprovement(
             model, best_f=neg_loss(Y).max(), sampler=sampler, objective=mc_objective
         )

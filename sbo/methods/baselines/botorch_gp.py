@@ -13,8 +13,22 @@ Every iteration (Balandat et al., BoTorch; the standard "SingleTaskGP + LogEI" r
    length-scale prior) fitted with ``fit_gpytorch_mll``; from the second proposal on, the fit
    starts from the previous proposal's fitted hyper-parameters (warm start: the same optimum
    in ~1 s instead of ~10 s for 400 points in 13-D; the data changed by one point);
-3. ``LogExpectedImprovement`` with ``best_f`` the best observed value, maximised over [0, 1]^d by
-   ``optimize_acqf`` (``raw_samples`` Sobol candidates, ``num_restarts`` L-BFGS-B restarts).
+3. the acquisition (``acquisition``), maximised over [0, 1]^d by ``optimize_acqf``
+   (``raw_samples`` Sobol candidates, ``num_restarts`` L-BFGS-B restarts):
+
+   * ``"qlognei"`` (default since issue 23): ``qLogNoisyExpectedImprovement`` (Ament et al. 2023,
+     "Unexpected Improvements to Expected Improvement for Bayesian Optimization", NeurIPS) with
+     the training inputs as ``X_baseline`` (pruned to the points that may be the best) and
+     ``mc_samples`` seeded Sobol QMC samples: the improvement over the GP's (noisy) incumbent
+     rather than over the best observed value, which a noise-fitting GP does not interpolate.
+     While **no** evaluated point is feasible (every one failed or was screened out) there is no
+     incumbent: the acquisition is ``qLogProbabilityOfFeasibility`` (BoTorch 0.18) of the
+     zero-mean feasibility GP (:mod:`sbo.methods.baselines.feasibility_gp`, signed labels) on
+     every told point, i.e. the search first looks for a point that simulates;
+   * ``"qlogei"``: the acquisition before issue 23, kept so that older results reproduce:
+     analytic ``LogExpectedImprovement`` (what qLogEI computes exactly for q = 1) with ``best_f``
+     the best observed value (``botorch-composite``: MC ``qLogExpectedImprovement``); no
+     feasibility phase.
 
 Failed evaluations (loss ``inf``): ``"penalty"`` (default) gives them the worst finite loss
 observed so far (the scalar analogue of the loop's worst-output penalty, and what BO practice
@@ -36,7 +50,26 @@ import numpy as np
 
 from sbo.methods.baselines.common import Baseline
 
-__all__ = ["BoTorchGP"]
+__all__ = ["ACQUISITIONS", "BoTorchGP", "fit_warm"]
+
+#: Values of the ``acquisition`` option (module docstring); the first is the default.
+ACQUISITIONS = ("qlognei", "qlogei")
+
+
+def fit_warm(model, hyper_state: dict | None) -> dict:
+    """Fit ``model``'s hyper-parameters (``fit_gpytorch_mll``), starting from ``hyper_state``
+    (a previous fit's, or None); the fitted hyper-parameters for the next warm start."""
+    from botorch.fit import fit_gpytorch_mll
+    from gpytorch.mlls import ExactMarginalLogLikelihood
+
+    if hyper_state is not None:
+        model.load_state_dict(hyper_state, strict=False)
+    fit_gpytorch_mll(ExactMarginalLogLikelihood(model.likelihood, model))
+    return {
+        k: v.detach().clone()
+        for k, v in model.state_dict().items()
+        if k.startswith(("likelihood.", "covar_module.", "mean_module."))
+    }
 
 
 class BoTorchGP(Baseline):
@@ -60,6 +93,10 @@ class BoTorchGP(Baseline):
         torch threads during a proposal.
     maxiter : int, optional
         L-BFGS-B iterations per restart (default: BoTorch's, 200).
+    acquisition : str
+        ``"qlognei"`` (default) or ``"qlogei"`` (the acquisition before issue 23).
+    mc_samples : int
+        Quasi-MC samples per evaluation of an MC acquisition (qLogNEI, qLogPoF).
     """
 
     name = "botorch"
@@ -75,8 +112,19 @@ class BoTorchGP(Baseline):
         raw_samples: int = 512,
         threads: int = 1,
         maxiter: int | None = None,
+        acquisition: str = "qlognei",
+        mc_samples: int = 128,
     ) -> None:
         super().__init__(d, seed)
+        if acquisition not in ACQUISITIONS:
+            raise ValueError(
+                f"{type(self).__name__}.acquisition must be {'|'.join(ACQUISITIONS)}, "
+                f"got {acquisition!r}"
+            )
+        if mc_samples < 1:
+            raise ValueError(f"{type(self).__name__}.mc_samples must be >= 1, got {mc_samples}")
+        self.acquisition = acquisition
+        self.mc_samples = int(mc_samples)
         if failure_policy not in ("exclude", "penalty"):
             raise ValueError(
                 f"BoTorchGP.failure_policy must be exclude|penalty, got {failure_policy!r}"
@@ -110,26 +158,44 @@ class BoTorchGP(Baseline):
             "outcome": self.outcome,
             "num_restarts": self.num_restarts,
             "raw_samples": self.raw_samples,
+            "acquisition": self.acquisition,
+            "mc_samples": self.mc_samples,
         }
 
     def _fit(self, model) -> None:
         """Fit ``model``'s hyper-parameters, warm-started from the previous proposal's."""
-        from botorch.fit import fit_gpytorch_mll
-        from gpytorch.mlls import ExactMarginalLogLikelihood
+        self._hyper_state = fit_warm(model, self._hyper_state)
 
-        if self._hyper_state is not None:
-            model.load_state_dict(self._hyper_state, strict=False)
-        fit_gpytorch_mll(ExactMarginalLogLikelihood(model.likelihood, model))
-        self._hyper_state = {
-            k: v.detach().clone()
-            for k, v in model.state_dict().items()
-            if k.startswith(("likelihood.", "covar_module.", "mean_module."))
-        }
+    def _sampler(self, seed: int):
+        """The seeded Sobol QMC sampler of the MC acquisitions."""
+        import torch
+        from botorch.sampling import SobolQMCNormalSampler
+
+        return SobolQMCNormalSampler(torch.Size([self.mc_samples]), seed=seed % 2**31)
+
+    def _feasibility_acquisition(self, seed: int):
+        """qLogPoF of the feasibility GP on every told point (no point is feasible yet)."""
+        from botorch.acquisition.logei import qLogProbabilityOfFeasibility
+
+        from sbo.methods.baselines.feasibility_gp import feasibility_gp
+
+        model = feasibility_gp(self.U, np.isfinite(self.losses))
+        return qLogProbabilityOfFeasibility(
+            model, constraints=[lambda Z: Z[..., 0]], sampler=self._sampler(seed)
+        )
+
+    def _searching_feasibility(self) -> bool:
+        """qLogNEI's first phase: points were told and none of them is feasible."""
+        return (
+            self.acquisition == "qlognei"
+            and len(self.losses) > 0
+            and not np.isfinite(self.losses).any()
+        )
 
     def _acquisition(self, U: np.ndarray, loss: np.ndarray, seed: int):
-        """GP on ``-log(loss)`` (or ``-loss``) of the training data and its LogEI."""
+        """GP on ``-log(loss)`` (or ``-loss``) of the training data and its qLogNEI (LogEI)."""
         import torch
-        from botorch.acquisition import LogExpectedImprovement
+        from botorch.acquisition import LogExpectedImprovement, qLogNoisyExpectedImprovement
         from botorch.models import SingleTaskGP
         from botorch.models.transforms.outcome import Standardize
 
@@ -138,7 +204,11 @@ class BoTorchGP(Baseline):
         Y = -torch.as_tensor(y, dtype=torch.float64).unsqueeze(-1)
         model = SingleTaskGP(X, Y, outcome_transform=Standardize(m=1))
         self._fit(model)
-        return LogExpectedImprovement(model, best_f=Y.max())
+        if self.acquisition == "qlogei":
+            return LogExpectedImprovement(model, best_f=Y.max())
+        return qLogNoisyExpectedImprovement(
+            model, X_baseline=X, sampler=self._sampler(seed), prune_baseline=True
+        )
 
     def _propose(self) -> np.ndarray:
         import torch
@@ -148,7 +218,8 @@ class BoTorchGP(Baseline):
         from sbo.seeds import derive_seed
 
         U, loss = self.training_data()
-        if len(U) < 2:  # nothing to model: a seeded uniform point
+        feasibility_phase = self._searching_feasibility()
+        if len(U) < 2 and not feasibility_phase:  # nothing to model: a seeded uniform point
             return np.random.default_rng(derive_seed(self.seed, self.iteration, "gp")).random(
                 self.d
             )
@@ -156,7 +227,10 @@ class BoTorchGP(Baseline):
         with torch.random.fork_rng(), torch_threads(self.threads), warnings.catch_warnings():
             warnings.simplefilter("ignore")  # input-scaling / optimisation-restart chatter
             torch.manual_seed(seed)
-            acq = self._acquisition(U, loss, seed)
+            if feasibility_phase:
+                acq = self._feasibility_acquisition(seed)
+            else:
+                acq = self._acquisition(U, loss, seed)
             bounds = torch.stack([torch.zeros(self.d), torch.ones(self.d)]).to(torch.float64)
             cand, _ = optimize_acqf(
                 acq,
@@ -173,6 +247,6 @@ class BoTorchGP(Baseline):
     def __repr__(self) -> str:
         return (
             f"BoTorchGP(d={self.d}, seed={self.seed}, failure_policy={self.failure_policy!r}, "
-            f"outcome={self.outcome!r}, "
+            f"outcome={self.outcome!r}, acquisition={self.acquisition!r}, "
             f"num_restarts={self.num_restarts}, raw_samples={self.raw_samples})"
         )
