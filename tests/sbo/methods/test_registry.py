@@ -33,6 +33,8 @@ FAST = {
     "botorch-exclude": {"num_restarts": 2, "raw_samples": 64, "maxiter": 30},
     "botorch-constrained": {"num_restarts": 2, "raw_samples": 64, "maxiter": 30},
     "botorch-composite": {"num_restarts": 2, "raw_samples": 32, "mc_samples": 16, "maxiter": 30},
+    "turbo": {"n_candidates": 512},
+    "scbo": {"n_candidates": 512},
 }
 #: (the ensemble's tests: tests/sbo/methods/test_ensemble_method.py)
 BASELINES = [m for m in METHODS if m not in ("surrogate", "ensemble")]
@@ -180,6 +182,8 @@ def in_failing_region(records, margin=0.0):
         ("botorch-composite", 0.125),
         ("cmaes-resample", 0.25),
         ("surrogate", 0.125),
+        ("turbo", 0.125),
+        ("scbo", 0.125),
         pytest.param("hebo-constrained", 0.25, marks=pytest.mark.slow),
     ],
 )

@@ -33,10 +33,13 @@ OPTIONS = {
     "botorch-exclude": FAST_GP,
     "botorch-constrained": FAST_GP,
     "botorch-composite": FAST_GP + "mc_samples = 16\n",
+    "turbo": "n_candidates = 256\n",
+    "scbo": "n_candidates = 256\n",
 }
 #: HEBO takes ~5 s per proposal; the legacy variants (botorch, botorch-exclude, cmaes) share
 #: their resume path with botorch-constrained and cmaes-resample: their kill tests are slow-suite
-_SLOW = ("hebo", "hebo-constrained", "botorch", "botorch-exclude", "cmaes")
+#: scbo shares turbo's resume path (the region replayed from the told data; ~30 s per kill test)
+_SLOW = ("hebo", "hebo-constrained", "botorch", "botorch-exclude", "cmaes", "scbo")
 NAMES = [
     pytest.param(m, marks=pytest.mark.slow) if m in _SLOW else m
     for m in METHODS
@@ -201,7 +204,14 @@ class Sim:
 
 @pytest.mark.parametrize(
     "name",
-    ["sobol", "surrogate", "ensemble", pytest.param("botorch-constrained", marks=pytest.mark.slow)],
+    [
+        "sobol",
+        "surrogate",
+        "ensemble",
+        pytest.param("turbo", marks=pytest.mark.slow),  # ~40 s each
+        pytest.param("scbo", marks=pytest.mark.slow),
+        pytest.param("botorch-constrained", marks=pytest.mark.slow),
+    ],
 )
 def test_kill_9_with_screening_then_resume_equals_uninterrupted(tmp_path, name):
     """With a problem that screens, a run killed during its queries and resumed has the

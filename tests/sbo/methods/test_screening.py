@@ -26,6 +26,8 @@ FAST = {
     "botorch-exclude": {"num_restarts": 2, "raw_samples": 64, "maxiter": 30},
     "botorch-constrained": {"num_restarts": 2, "raw_samples": 64, "maxiter": 30},
     "botorch-composite": {"num_restarts": 2, "raw_samples": 32, "mc_samples": 16, "maxiter": 30},
+    "turbo": {"n_candidates": 512},
+    "scbo": {"n_candidates": 512},
     "ensemble": {"members": 4, "width": 16, "epochs": 60, "starts": 16, "steps": 30},
 }
 NAMES = [pytest.param(m, marks=pytest.mark.slow) if m.startswith("hebo") else m for m in METHODS]
@@ -172,7 +174,9 @@ def test_the_run_stops_after_max_screened_replacements_for_one_query():
     assert f"{MAX_SCREENED} candidates for baseline/sobol/000000 in a row failed" in why
 
 
-@pytest.mark.parametrize("name", ["sobol", "surrogate", "ensemble", "cmaes-resample"])
+@pytest.mark.parametrize(
+    "name", ["sobol", "surrogate", "ensemble", "cmaes-resample", "turbo", "scbo"]
+)
 def test_a_run_rebuilt_after_every_ask_equals_the_uninterrupted_run(tmp_path, name):
     """Killed right after the screen stored its rejections and before the query flew (at every
     ask): a loop rebuilt on the store asks for the same tasks, and the run ends as one not
