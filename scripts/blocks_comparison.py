@@ -30,7 +30,25 @@ LABELS = {
     "hebo-constrained": "hebo-constrained (HEBO on the successful points, screened by p(ok))",
     "hebo": "hebo (failures get the worst loss)",
     "sobol": "sobol (more points of the design's Sobol sequence)",
+    "turbo": "turbo (TuRBO-1: GP Thompson sampling in a trust region, p(ok) >= 0.5)",
+    "scbo": "scbo (TuRBO-1 with the failure as a GP-modelled constraint)",
 }
+#: The labels of the BoTorch methods run with qLogNEI (``acquisition = "qlognei"`` in their
+#: settings; the tables flown before issue 23 ran LogEI and say so).
+QLOGNEI_LABELS = {
+    "botorch-constrained": "botorch-constrained (GP on log loss, qLogNEI × p(ok))",
+    "botorch-composite": "botorch-composite (3-output GP, known objective by MC, qLogNEI × p(ok))",
+}
+
+
+def label(method: str, entry: dict) -> str:
+    """What ``method`` is, from its block ``entry`` (its settings name the acquisition)."""
+    settings = entry.get("settings", {}).get("settings", {})
+    if settings.get("acquisition") == "qlognei" and method in QLOGNEI_LABELS:
+        return QLOGNEI_LABELS[method]
+    return LABELS.get(method, method)
+
+
 PROTOCOL_TEXT = {
     "scratch": "scratch protocol (the nominal + Sobol points = 2 (d + 1), then 100 queries; "
     "levels in total simulations)",
@@ -108,7 +126,7 @@ def protocol_table(path: str, problem: str, protocol: str, current: str) -> str:
         e = block["methods"][m]
         f = _finals(doc, problem, protocol, m)
         lines.append(
-            f"| {LABELS.get(m, m)} | "
+            f"| {label(m, e)} | "
             + " | ".join(_level(e, lv) for lv in levels)
             + f" | {_g(e['final_best_loss_mean'])} ± {e['final_best_loss_std']:.2g} | "
             f"{_g(float(np.median(f)))} [{_g(f.min())} – {_g(f.max())}] | "

@@ -131,3 +131,18 @@ def test_replace_then_read_gives_the_body_back(body, name):
     assert docblocks.block_of(new, name) == body.rstrip().strip("\n")
     assert new.startswith("head\n") and new.endswith(f"{end}\ntail\n")
     assert docblocks.block_names(new) == [name]
+
+
+def test_a_comparison_label_names_the_acquisition_its_settings_ran():
+    """Tables flown before issue 23 (settings without ``acquisition = "qlognei"``) say LogEI;
+    runs with the qLogNEI default say qLogNEI; the new methods have a label."""
+    import blocks_comparison as bc
+
+    old = {"settings": {"settings": {"acquisition": "LogEI x p(ok|x)"}}}
+    new = {"settings": {"settings": {"acquisition": "qlognei"}}}
+    assert "LogEI × p(ok)" in bc.label("botorch-constrained", old)
+    assert "qLogNEI × p(ok)" in bc.label("botorch-constrained", new)
+    assert "qLogNEI" in bc.label("botorch-composite", new)
+    assert bc.label("sobol", new) == bc.LABELS["sobol"]
+    assert bc.label("turbo", {}).startswith("turbo (TuRBO-1")
+    assert bc.label("scbo", {}).startswith("scbo (")

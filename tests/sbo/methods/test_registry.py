@@ -156,17 +156,39 @@ def ask_tell(problem, baseline, init, budget):
 
 @pytest.mark.parametrize("name", ["sobol", "botorch", "cmaes"])
 def test_old_baselines_reproduce_the_benchmarks_proposals(name):
-    """``--method sobol|botorch|cmaes`` proposes what the benchmark's run_baseline did."""
+    """``--method sobol|botorch|cmaes`` proposes what the benchmark's run_baseline did (for
+    ``botorch``: analytic LogEI, ``acquisition = "qlogei"``, not the class's qLogNEI default)."""
     p, cfg = Quadratic(), config(10, 4, seed=2)
     method = make_method(name, p, config=cfg, options=FAST.get(name))
     method.run()
     init = sorted((r for r in method.records if is_initial_data(r.key)), key=lambda r: r.key)
     opts = {**baseline_seed(name, cfg), **FAST.get(name, {})}
+    if name == "botorch":
+        opts["acquisition"] = "qlogei"  # what the benchmark ran
     cls = {"sobol": SobolSearch, "botorch": BoTorchGP, "cmaes": CMAESSearch}[name]
     old = cls(2, opts.pop("seed"), **opts)
     ref = ask_tell(p, old, init, 4)
     got = [r for r in method.records if not is_initial_data(r.key)]
     assert [r.inputs for r in got] == [r.inputs for r in ref]
+
+
+def test_the_old_botorch_variants_keep_logei_and_the_others_default_to_qlognei():
+    """``botorch`` / ``botorch-exclude`` are the first study's baselines: LogEI, so its numbers
+    reproduce; ``botorch-constrained`` / ``-composite`` take the class default, qLogNEI; a
+    ``[method]`` option overrides either."""
+    cfg = config(10, 4, seed=2)
+    acq = {
+        name: make_method(name, Quadratic(), config=cfg).baseline.acquisition
+        for name in ("botorch", "botorch-exclude", "botorch-constrained", "botorch-composite")
+    }
+    assert acq == {
+        "botorch": "qlogei",
+        "botorch-exclude": "qlogei",
+        "botorch-constrained": "qlognei",
+        "botorch-composite": "qlognei",
+    }
+    m = make_method("botorch", Quadratic(), config=cfg, options={"acquisition": "qlognei"})
+    assert m.baseline.acquisition == "qlognei"
 
 
 # ---------------------------------------------------------------------------------- failures

@@ -252,13 +252,14 @@ def test_the_default_acquisition_is_qlognei_and_qlogei_the_old_logei():
 @pytest.mark.parametrize("name", ["botorch", "botorch-constrained"])
 def test_qlogpof_moves_away_from_failures_until_a_point_is_feasible(name):
     """Every told point failed (corner u < 0.3): the proposal maximises qLogPoF of the
-    feasibility GP, far from the failures; with acquisition = "qlogei" there is no such phase."""
+    feasibility GP, far from the failures; with acquisition = "qlogei" (``--method botorch``'s
+    default: the old baseline) there is no such phase."""
     from sbo.methods import make_baseline_for
     from sbo.objective import Objective
 
     obj = Objective((0.0,))
     opts = {"num_restarts": 2, "raw_samples": 64, "maxiter": 30}
-    b = make_baseline_for(name, 2, config(), obj, opts)
+    b = make_baseline_for(name, 2, config(), obj, {**opts, "acquisition": "qlognei"})
     U = np.random.default_rng(1).random((6, 2)) * 0.3
     b.start(U, [INF] * 6)
     assert b._searching_feasibility()
