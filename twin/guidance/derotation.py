@@ -1,4 +1,4 @@
-"""Derotation: after main-gear contact, hold the nose off, then lower it at a fixed pitch rate.
+"""Derotation: after main-gear contact, hold the nose off, then lower it at a commanded pitch rate.
 
 Orbiter practice (docs/twin.md, "Derotation and rollout"): after main-gear touchdown the
 touchdown attitude is held while the speed bleeds off; at the derotation speed (about 185 KEAS;
@@ -6,18 +6,28 @@ heavy vehicles hold the nose off longer, to a lower speed) the nose is lowered a
 1.5-2 deg/s, the limit being 2 deg/s to nose-gear contact.  At main-gear weight-on-wheels the
 speedbrake is commanded to 98.6 deg (the model's panels stop at 87.2 deg).
 
-:class:`Derotation` gives the pitch loop its attitude command on the runway (the rollout phase of
-:class:`~twin.guidance.Tracker`): the touchdown attitude until the equivalent airspeed falls to
-:func:`derotation_keas`, then a ramp down at ``rate_dps`` to ``THETA_FLOOR_DEG``.  The pitch
-loop's attitude hold is q_c = K_THETA (theta_c - theta) (:mod:`twin.guidance.inner_loop`), so
-the ramp is led by rate / K_THETA: a command that moves at -rate and sits rate / K_THETA below
-the ramp asks q_c = -rate from the first cycle on (rate feed-forward through the attitude
-command), instead of a lag of rate / K_THETA that the ramp would otherwise carry.
+:class:`Derotation` gives the pitch loop its command on the runway (the rollout phase of
+:class:`~twin.guidance.Tracker`): the touchdown attitude (:meth:`Derotation.attitude`) until the
+equivalent airspeed falls to :func:`derotation_keas`, then a pitch-rate command
+(:meth:`Derotation.rate_command`): q_c = -rate, reached over ``ONSET_S`` (no step in the
+command), fed to the DAP's rate loop directly (feedback on q, no attitude loop on top), until the
+attitude reaches ``THETA_FLOOR_DEG``, where the attitude hold K_THETA (floor - theta) takes over
+and presses the nose gear down.  The pitch loop's runway gains are stiffer than the airborne ones
+(:data:`twin.guidance.inner_loop.K_QI_RUNWAY`): see there.
 
-The flown rate is higher than the command (nominal flight: about 2.5-2.9 deg/s for 1.5
-commanded): as the attitude falls the lift falls, the main-gear reaction 8 ft aft of the CG
-grows, and the pitch loop's PI lags that growing nose-down moment (a stiffer attitude gain or an
-extra integrator here made it oscillate).  The peak is recorded (``Touchdown.derotation_rate_dps``)
+Why a rate command: the earlier scheme ramped an attitude command (led by rate / K_THETA) into
+the attitude hold, an attitude PI around the rate PI.  With the mains on the runway the vehicle
+pivots about them: as the attitude and the speed fall the lift falls, the main-gear reaction
+8 ft aft of the CG grows, and the elevon has to move about 25 deg trailing edge up in 6 s to
+hold the rate.  The attitude loop's correction (pull the attitude back to a ramp it has fallen
+behind, then overshoot) and the step of the command at the start added to the gust response:
+the nominal flight in moderate turbulence peaked at 2.5-2.9 deg/s for 1.5 commanded.  The rate
+is what the requirement limits and what the orbiter's autoland commanded; the measured effect is
+in docs/twin.md.  The elevon feed-forward (``K_FF``, ``K_FF2``) still carries most of the
+growing nose-down moment: without it the rate loop's integrator lags it by over 2 deg/s.
+
+The peak is recorded (``Touchdown.derotation_rate_dps``, :mod:`twin.ground`: true body rate,
+100 Hz, from the derotation start to the first nose-gear contact, the contact step excluded)
 and judged by the derotation-rate requirement.
 """
 
@@ -34,6 +44,7 @@ __all__ = [
     "DEROTATION_KEAS_HEAVY",
     "DEROTATION_RATE_DPS",
     "HEAVY_WEIGHT_LB",
+    "ONSET_S",
     "NOMINAL_WEIGHT_LB",
     "SB_ROLLOUT_CMD_DEG",
     "SB_ROLLOUT_DEG",
@@ -62,8 +73,12 @@ HEAVY_WEIGHT_LB = 240_000.0
 WOW_HOLD_OFFSET_DEG = 1.0
 #: Commanded nose-down pitch rate, deg/s (orbiter about 1.5-2 deg/s; limit 2 deg/s).
 DEROTATION_RATE_DPS = 1.5
-#: The attitude command stops here, deg: below the three-point attitude (about 0.5 deg for hv),
-#: so the nose gear is pressed down after contact.
+#: The rate command reaches -rate linearly over this time from the derotation start, s: a step
+#: of the command made the rate loop overshoot at the start, on top of the gust response.
+#: Project's choice (1 s: short against the 6-7 s derotation).
+ONSET_S = 1.0
+#: The rate command ends here, deg: below the three-point attitude (about 0.3 deg for hv), where
+#: the attitude hold takes over, so the nose gear is pressed down after contact.
 THETA_FLOOR_DEG = -1.5
 #: Speedbrake command after main-gear weight-on-wheels, deg (orbiter software: 98.6 deg) ...
 SB_ROLLOUT_CMD_DEG = 98.6
@@ -73,10 +88,11 @@ SB_ROLLOUT_DEG = min(SB_ROLLOUT_CMD_DEG, SB_MAX_DEG)
 _D2R = math.pi / 180.0
 _R2D = 180.0 / math.pi
 #: Elevon feed-forward of the derotation: ``-(K_FF + K_FF2 * drop) * drop`` deg elevon (trailing
-#: edge up) for ``drop`` deg the nose has come down since the ramp began. The nose-down moment of
-#: the main-gear reaction grows as the lift falls with the attitude, faster near the three-point
-#: attitude; without it the PI lags that growing moment (fitted to the elevon of the nominal
-#: flight: +4 deg at the hold to about -30 deg at nose contact, 11 deg lower).
+#: edge up) for ``drop`` deg the nose has come down since the derotation began. The nose-down
+#: moment of the main-gear reaction grows as the lift falls with the attitude, faster near the
+#: three-point attitude; without it the rate loop lags that growing moment (fitted to the elevon
+#: of the nominal flight: +4 deg at the hold to about -30 deg at nose contact, 11 deg lower;
+#: without it the nominal flight in moderate turbulence peaks at 4.5 deg/s).
 K_FF = 2.0
 K_FF2 = 0.15
 
@@ -99,7 +115,7 @@ def derotation_keas(weight_lb: float | None) -> float:
 
 
 class Derotation:
-    """The runway attitude command of one flight (hold, then ramp down).
+    """The runway command of one flight (attitude hold, then a pitch-rate command).
 
     Parameters
     ----------
@@ -108,18 +124,18 @@ class Derotation:
     weight_lb : float, optional
         Landing weight, lb (sets the derotation speed, :func:`derotation_keas`).
     rate_dps : float
-        Nose-down pitch rate of the ramp, deg/s (> 0).
+        Commanded nose-down pitch rate, deg/s (> 0).
 
     Attributes
     ----------
     keas_start : float
         Derotation speed, KEAS.
     started : bool
-        The ramp has begun (latched).
+        The derotation has begun (latched).
     t_start_s : float
         Flight time at which it began, s (NaN before).
-    ramp_rad : float
-        The ramp's attitude, rad (the attitude held until it begins).
+    theta0_rad : float
+        The attitude held until it began, rad.
     """
 
     def __init__(
@@ -128,40 +144,47 @@ class Derotation:
         if not rate_dps > 0.0:
             raise ValueError(f"derotation rate_dps must be > 0, got {rate_dps!r}")
         self.keas_start = derotation_keas(weight_lb)
-        self.step_rad = rate_dps * _D2R * dt_s
-        self.lead_rad = rate_dps * _D2R / inner_loop.K_THETA
+        self.dt_s = dt_s
+        self.rate_rad_s = rate_dps * _D2R
         self.floor_rad = THETA_FLOOR_DEG * _D2R
         self.started = False
         self.t_start_s = math.nan
-        self.ramp_rad = 0.0
         self.theta0_rad = 0.0
 
     def attitude(self, t_s: float, keas: float, theta_hold_rad: float) -> float:
-        """The cycle's attitude command on the runway, rad.
+        """The cycle's attitude to hold on the runway, rad; starts the derotation.
 
-        Parameters
-        ----------
-        t_s : float
-            Flight time, s.
-        keas : float
-            Equivalent airspeed, kt.
-        theta_hold_rad : float
-            The touchdown attitude (held until the derotation speed), rad.
+        The touchdown attitude ``theta_hold_rad`` (rad) while the equivalent airspeed ``keas``
+        (kt) is above the derotation speed; from the cycle (flight time ``t_s``, s) it falls to
+        it on (latched: a gust raising the speed again does not stop it), ``THETA_FLOOR_DEG``,
+        which the attitude hold takes over at the end of :meth:`rate_command`.
         """
         if not self.started:
             if keas > self.keas_start:
                 return theta_hold_rad
             self.started = True
             self.t_start_s = t_s
-            self.ramp_rad = theta_hold_rad
             self.theta0_rad = theta_hold_rad
-        self.ramp_rad = ramp = self.ramp_rad - self.step_rad
-        cmd = ramp - self.lead_rad
-        return cmd if cmd > self.floor_rad else self.floor_rad
+        return self.floor_rad
+
+    def rate_command(self, t_s: float, theta_rad: float) -> float:
+        """The cycle's pitch-rate command, rad/s (nose up +; NaN before the derotation).
+
+        -rate reached linearly over ``ONSET_S`` from the start (the first cycle asks one
+        cycle's share), not below the attitude hold's K_THETA (floor - ``theta_rad``): near the
+        floor the hold takes over.
+        """
+        if not self.started:
+            return math.nan
+        k = (t_s - self.t_start_s + self.dt_s) / ONSET_S
+        q_c = -self.rate_rad_s * (k if k < 1.0 else 1.0)
+        q_floor = inner_loop.K_THETA * (self.floor_rad - theta_rad)
+        return q_c if q_c > q_floor else q_floor
 
     def elevon_feedforward(self, theta_rad: float) -> float:
-        """Elevon feed-forward of the ramp, deg: ``K_FF`` per degree the nose has come down
-        since the ramp began (0 before it and once the nose is at the floor)."""
+        """Elevon feed-forward of the derotation, deg: ``-(K_FF + K_FF2 * drop) * drop`` for
+        ``drop`` deg the nose has come down since it began (0 before it; held below the
+        floor)."""
         if not self.started:
             return 0.0
         drop_deg = (self.theta0_rad - max(theta_rad, self.floor_rad)) * _R2D

@@ -9,7 +9,13 @@ Attitude hold instead of the load-factor command: from the touchdown attitude ho
 the final flare (:mod:`twin.guidance.sequencer`) and after main-gear contact, q_c =
 K_THETA (theta_hold - theta).  In the final flare and the rollout the pitch-rate command is
 limited so that the attitude stays below ``THETA_MAX_DEG`` (tail-scrape protection: the body
-flap touches at ~15 deg).
+flap touches at ~15 deg).  During the derotation the pitch-rate command is the derotation's own
+(:meth:`twin.guidance.derotation.Derotation.rate_command`), not the attitude hold's.
+
+On the runway (the rollout phase) the rate PI uses ``K_Q_RUNWAY`` and ``K_QI_RUNWAY``: with the
+mains on the ground the vehicle pivots about them (no heave, no short-period mode), and the
+derotation needs the elevon to move about 25 deg trailing edge up in 6 s against the growing
+main-gear reaction; the airborne integral gain lets the rate fall behind by up to 2 deg/s.
 """
 
 from __future__ import annotations
@@ -28,6 +34,8 @@ __all__ = [
     "K_N",
     "K_Q",
     "K_QI",
+    "K_Q_RUNWAY",
+    "K_QI_RUNWAY",
     "NZ_LEAD_FT",
     "K_THETA",
     "THETA_MAX_DEG",
@@ -39,6 +47,13 @@ _STEEP, _FLARE, _FINAL_FLARE, _ROLLOUT = Phase
 K_N = 0.10  # rad/s per g: 0.35 limit-cycles on the elevon rate limit in full MIL-spec turbulence (docs/twin.md)
 K_Q = 2.0  # deg elevon per deg/s pitch-rate error
 K_QI = 1.3  # deg elevon per deg pitch-rate error integral
+#: Rate PI gains on the runway (rollout phase), same units as K_Q / K_QI.  Measured on 16
+#: moderate-turbulence seeds of the nominal flight (docs/twin.md): K_QI 3 and 6 lowered the
+#: worst derotation peak from 3.1 to 2.7 and 2.6 deg/s, K_Q 3 with K_QI 6 to 2.5; but K_Q 3 with
+#: K_QI 6 bounced a heavy default day (index 39 of seed 0, 228 klb) 13 ft off the runway, and
+#: K_Q 4 added bounces.  (With the former attitude loop on top, K_QI 10 made the nose bounce.)
+K_Q_RUNWAY = 2.0
+K_QI_RUNWAY = 3.0
 #: The load factor the DAP feeds back is blended to a point this far ahead of the CG:
 #: n_z + l q'/g (accelerometer n_z plus gyro-derived pitch acceleration).  l ~ 40 ft is the
 #: elevon's centre of percussion (cancels its direct-lift non-minimum phase); the extra lead
@@ -85,6 +100,7 @@ class PitchLoop:
         qs: float,
         s: SensedState,
         elevon_ff_deg: float = 0.0,
+        q_cmd_rad_s: float = math.nan,
     ) -> float:
         """The cycle's elevon command, deg (trailing edge down +).
 
@@ -105,6 +121,9 @@ class PitchLoop:
             ``q_sensed_rad_s`` (rad/s) and ``nz_sensed_g`` (g).
         elevon_ff_deg : float
             Elevon feed-forward added to the PI's output, deg (the derotation's, on the runway).
+        q_cmd_rad_s : float
+            Pitch-rate command that replaces the attitude hold's, rad/s (the derotation's;
+            NaN: none).
 
         Returns
         -------
@@ -124,13 +143,20 @@ class PitchLoop:
             )
         else:
             self.nz_cmd = s.nz_sensed_g
-            q_c = K_THETA * (theta_hold_rad - theta_rad)
+            if q_cmd_rad_s == q_cmd_rad_s:  # the derotation's rate command (not NaN)
+                q_c = q_cmd_rad_s
+            else:
+                q_c = K_THETA * (theta_hold_rad - theta_rad)
         if phase is _FINAL_FLARE or phase is _ROLLOUT:
             q_lim = K_THETA * (THETA_MAX_DEG * _D2R - theta_rad)
             if q_c > q_lim:
                 q_c = q_lim
         q_err_deg = (s.q_sensed_rad_s - q_c) * _R2D
-        ei = self.elev_int_deg + K_QI * qs * q_err_deg * self.dt
+        if phase is _ROLLOUT:
+            k_q, k_qi = K_Q_RUNWAY, K_QI_RUNWAY
+        else:
+            k_q, k_qi = K_Q, K_QI
+        ei = self.elev_int_deg + k_qi * qs * q_err_deg * self.dt
         ei = 20.0 if ei > 20.0 else -35.0 if ei < -35.0 else ei
         self.elev_int_deg = ei
-        return ei + K_Q * qs * q_err_deg + elevon_ff_deg
+        return ei + k_q * qs * q_err_deg + elevon_ff_deg

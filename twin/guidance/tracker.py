@@ -14,8 +14,9 @@
    (:class:`~twin.guidance.gear.GearLogic`).
 
 On the runway (after :meth:`Tracker.touchdown`) the guidance height is 0, the pitch loop holds the
-attitude of :class:`~twin.guidance.derotation.Derotation` (the touchdown attitude, then the
-derotation ramp) and the speedbrake is commanded open (``SB_ROLLOUT_DEG``).
+touchdown attitude, then flies the pitch-rate command of
+:class:`~twin.guidance.derotation.Derotation`, and the speedbrake is commanded open
+(``SB_ROLLOUT_DEG``).
 """
 
 from __future__ import annotations
@@ -180,10 +181,14 @@ class Tracker:
         qs = Q0_PSF / (qbar if qbar > 40.0 else 40.0)  # the DAP's gain scale, both axes
         seq = self.sequencer
         theta_hold = seq.theta_hold_rad
-        if phase is _ROLLOUT:  # the touchdown attitude, then the derotation ramp
-            theta_hold = self.derotation.attitude(s.t_s, s.keas, theta_hold)
-        ff = self.derotation.elevon_feedforward(s.theta_rad) if phase is _ROLLOUT else 0.0
-        elevon = self.pitch.elevon(phase, seq.attitude_hold, theta_hold, dnz, qs, s, ff)
+        ff = 0.0
+        q_c = math.nan
+        if phase is _ROLLOUT:  # the touchdown attitude, then the derotation's rate command
+            rot = self.derotation
+            theta_hold = rot.attitude(s.t_s, s.keas, theta_hold)
+            ff = rot.elevon_feedforward(s.theta_rad)
+            q_c = rot.rate_command(s.t_s, s.theta_rad)
+        elevon = self.pitch.elevon(phase, seq.attitude_hold, theta_hold, dnz, qs, s, ff, q_c)
         aileron, rudder = lateral_commands(phase, qs, s)
         if phase is _ROLLOUT:  # weight on wheels: speedbrake open
             sb = SB_ROLLOUT_DEG

@@ -1,4 +1,4 @@
-"""Derotation: hold the touchdown attitude to the derotation speed, then a led ramp down."""
+"""Derotation: hold the touchdown attitude to the derotation speed, then a pitch-rate command."""
 
 from __future__ import annotations
 
@@ -10,6 +10,7 @@ from twin.guidance import inner_loop
 from twin.guidance.derotation import (
     DEROTATION_KEAS,
     DEROTATION_KEAS_HEAVY,
+    ONSET_S,
     SB_ROLLOUT_DEG,
     THETA_FLOOR_DEG,
     Derotation,
@@ -26,26 +27,35 @@ def test_derotation_speed_is_the_same_at_every_weight():
     assert SB_ROLLOUT_DEG == 87.2  # the 98.6 deg command clipped at the panels' stop
 
 
-def test_holds_then_ramps_at_the_rate_led_by_rate_over_k_theta():
+def test_holds_then_commands_the_rate_reached_over_the_onset():
     d = Derotation(0.04, None, rate_dps=1.5)
     hold = 10.0 * D2R
     assert d.attitude(0.0, 195.0, hold) == hold and not d.started
+    assert math.isnan(d.rate_command(0.0, hold))  # holding: the attitude hold's command
     assert d.attitude(0.04, 190.1, hold) == hold
-    lead = 1.5 * D2R / inner_loop.K_THETA
-    cmds = [d.attitude(0.08 + 0.04 * k, 184.0 - k, hold) for k in range(50)]
-    assert d.started and d.t_start_s == pytest.approx(0.08)
-    assert cmds[0] == pytest.approx(hold - 0.06 * D2R - lead)
-    steps = [a - b for a, b in zip(cmds, cmds[1:], strict=False)]
-    assert steps == pytest.approx([1.5 * D2R * 0.04] * 49)  # 1.5 deg/s
-    # the speed rising again (a gust) does not stop a started ramp
-    assert d.attitude(2.1, 190.0, hold) < cmds[-1]
+    assert d.attitude(0.08, 184.0, hold) == pytest.approx(THETA_FLOOR_DEG * D2R)
+    assert d.started and d.t_start_s == pytest.approx(0.08) and d.theta0_rad == hold
+    q = [d.rate_command(0.08 + 0.04 * k, hold) for k in range(50)]
+    assert ONSET_S == 1.0
+    assert q[0] == pytest.approx(-1.5 * D2R * 0.04)  # one cycle's share of the onset
+    assert q[12] == pytest.approx(-1.5 * D2R * 0.52)
+    assert all(b < a for a, b in zip(q[:25], q[1:25], strict=False))  # no step: a linear onset
+    assert q[24:] == pytest.approx([-1.5 * D2R] * 26)  # then 1.5 deg/s nose down
+    # the speed rising again (a gust) does not stop a started derotation
+    assert d.attitude(2.1, 195.0, hold) == pytest.approx(THETA_FLOOR_DEG * D2R)
+    assert d.rate_command(2.1, hold) == pytest.approx(-1.5 * D2R)
 
 
-def test_ramp_stops_at_the_floor_and_bad_rate_is_refused():
+def test_attitude_hold_takes_over_at_the_floor_and_bad_rate_is_refused():
     d = Derotation(0.04, None, rate_dps=2.0)
-    cmds = [d.attitude(0.04 * k, 150.0, 5.0 * D2R) for k in range(200)]
-    assert min(cmds) == pytest.approx(THETA_FLOOR_DEG * D2R)
-    assert cmds[-1] == cmds[-2] == pytest.approx(THETA_FLOOR_DEG * D2R)
+    d.attitude(0.0, 150.0, 5.0 * D2R)
+    floor = THETA_FLOOR_DEG * D2R
+    k_theta = inner_loop.K_THETA
+    # near the floor the attitude hold asks less than the rate ...
+    near = floor + 0.5 * D2R
+    assert d.rate_command(5.0, near) == pytest.approx(k_theta * (floor - near))
+    assert d.rate_command(5.0, floor) == 0.0  # ... nothing at the floor ...
+    assert d.rate_command(5.0, floor - 1.0 * D2R) > 0.0  # ... and nose up below it
     with pytest.raises(ValueError, match="rate_dps"):
         Derotation(0.04, None, rate_dps=0.0)
 
@@ -53,8 +63,8 @@ def test_ramp_stops_at_the_floor_and_bad_rate_is_refused():
 def test_elevon_feedforward_grows_as_the_nose_comes_down():
     d = Derotation(0.04, None, rate_dps=1.5)
     hold = 10.0 * D2R
-    assert d.elevon_feedforward(hold) == 0.0  # before the ramp
-    d.attitude(0.0, 180.0, hold)  # below the derotation speed: the ramp begins at the hold
+    assert d.elevon_feedforward(hold) == 0.0  # before the derotation
+    d.attitude(0.0, 180.0, hold)  # below the derotation speed: it begins at the hold
     ff = [d.elevon_feedforward(hold - k * D2R) for k in range(0, 11)]
     assert ff[0] == 0.0
     assert ff[1] == pytest.approx(-(2.0 + 0.15) * 1.0)  # K_FF, K_FF2 at 1 deg
@@ -85,3 +95,41 @@ def test_the_runway_hold_is_below_the_touchdown_attitude(ref):
     tr.touchdown(10.0 * D2R)
     assert WOW_HOLD_OFFSET_DEG == 1.0
     assert tr.sequencer.theta_hold_rad == pytest.approx((10.0 - WOW_HOLD_OFFSET_DEG) * D2R)
+
+
+def test_rate_command_lowers_the_flown_peak_in_turbulence(ref):
+    """The nominal flight in moderate turbulence, seeds 2, 4 and 9 (peaks 2.9, 2.8, 2.7 deg/s with
+    the former attitude ramp): the rate command keeps them under 2.5 deg/s, none bounces."""
+    import twin
+
+    peaks = []
+    for seed in (2, 4, 9):
+        td = twin.fly(ref, disturbances=twin.Disturbances(turbulence="moderate", seed=seed))
+        assert td.ok and td.bounce_count == 0
+        peaks.append(td.derotation_rate_dps)
+    assert max(peaks) < 2.5
+
+
+def test_still_air_nominal_peak_is_near_the_limit(ref):
+    import twin
+
+    td = twin.fly(ref)
+    assert td.ok and td.bounce_count == 0
+    assert 1.5 < td.derotation_rate_dps < 2.02  # the command; 2.009 measured (limit 2 deg/s)
+
+
+def test_flown_peak_rises_with_the_command(ref, monkeypatch):
+    """From 1.5 deg/s up (1.0 deg/s peaks at 2.2: the nose comes down at a lower speed, where
+    the last degree's slam is faster, docs/twin.md)."""
+    import twin
+    from twin.guidance import derotation
+
+    peaks = []
+    for rate in (1.5, 2.0, 2.5):
+        monkeypatch.setattr(derotation, "DEROTATION_RATE_DPS", rate)
+        monkeypatch.setattr(derotation.Derotation.__init__, "__defaults__", (None, rate))
+        td = twin.fly(ref)
+        assert td.ok
+        peaks.append(td.derotation_rate_dps)
+    print(peaks)
+    assert peaks[0] < peaks[1] < peaks[2]

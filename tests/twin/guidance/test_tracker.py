@@ -236,11 +236,16 @@ def test_rollout_opens_the_speedbrake_holds_then_derotates(ref):
     assert sb == SB_ROLLOUT_DEG == 87.2  # weight on wheels: the panels open to their stop
     assert not tr.derotation.started
     assert tr.derotation.keas_start == 190.0
-    # below the derotation speed the attitude command leaves the touchdown attitude: the elevon
-    # goes trailing edge down (nose down) from the hold's setting
+    # below the derotation speed the pitch-rate command leaves the hold (reached over the
+    # onset, 1 s): the elevon goes trailing edge down (nose down) from the hold's setting
     tr2 = Tracker(ref, DT, 3.0, weight_lb=200_000.0)
     tr2.touchdown(theta)
-    e_derot, *_ = tr2.update(on_path(ref, x, keas=184.0, **ground))
-    assert tr2.derotation.started and e_derot > e_hold + 1.0
+    first, *_ = tr2.update(on_path(ref, x, keas=184.0, **ground))
+    # (the hold asked K_THETA x 1 deg: the touchdown attitude less the 1 deg offset; the rate
+    # command starts from one cycle's share of its onset, no step)
+    assert tr2.derotation.started and 3.0 < first < e_hold
+    for k in range(1, 25):
+        e_derot, *_ = tr2.update(on_path(ref, x, keas=184.0, t_s=k * DT, **ground))
+    assert e_derot > e_hold + 1.0
     # heavy: the same speed (a later derotation peaks faster in the twin, docs/twin.md)
     assert Tracker(ref, DT, 3.0, weight_lb=240_000.0).derotation.keas_start == 190.0
