@@ -12,10 +12,11 @@ limited so that the attitude stays below ``THETA_MAX_DEG`` (tail-scrape protecti
 flap touches at ~15 deg).  During the derotation the pitch-rate command is the derotation's own
 (:meth:`twin.guidance.derotation.Derotation.rate_command`), not the attitude hold's.
 
-On the runway (the rollout phase) the rate PI uses ``K_Q_RUNWAY`` and ``K_QI_RUNWAY``: with the
-mains on the ground the vehicle pivots about them (no heave, no short-period mode), and the
+While derotating (a rate command given) the rate PI uses ``K_Q_RUNWAY`` and ``K_QI_RUNWAY``: with
+the mains on the ground the vehicle pivots about them (no heave, no short-period mode), and the
 derotation needs the elevon to move about 25 deg trailing edge up in 6 s against the growing
-main-gear reaction; the airborne integral gain lets the rate fall behind by up to 2 deg/s.
+main-gear reaction, which the airborne integral gain lets the rate fall behind.  The hold
+before it keeps the airborne gains: right after contact the lift still carries the weight.
 """
 
 from __future__ import annotations
@@ -47,11 +48,11 @@ _STEEP, _FLARE, _FINAL_FLARE, _ROLLOUT = Phase
 K_N = 0.10  # rad/s per g: 0.35 limit-cycles on the elevon rate limit in full MIL-spec turbulence (docs/twin.md)
 K_Q = 2.0  # deg elevon per deg/s pitch-rate error
 K_QI = 1.3  # deg elevon per deg pitch-rate error integral
-#: Rate PI gains on the runway (rollout phase), same units as K_Q / K_QI.  Measured on 16
-#: moderate-turbulence seeds of the nominal flight (docs/twin.md): K_QI 3 and 6 lowered the
-#: worst derotation peak from 3.1 to 2.7 and 2.6 deg/s, K_Q 3 with K_QI 6 to 2.5; but K_Q 3 with
-#: K_QI 6 bounced a heavy default day (index 39 of seed 0, 228 klb) 13 ft off the runway, and
-#: K_Q 4 added bounces.  (With the former attitude loop on top, K_QI 10 made the nose bounce.)
+#: Rate PI gains while derotating, same units as K_Q / K_QI.  Measured on the 200 default days
+#: (nominal i-loads, moderate turbulence, seed 0; docs/twin.md): K_QI 3 against 6 (with K_Q 3)
+#: left 139 against 150 days over 2 deg/s, 11 against 13 bounces; K_QI 6 on the whole runway
+#: (the hold too) bounced a heavy day (index 39, 228 klb) 13 ft; K_QI 10-15 did not lower the
+#: worst days (their elevon saturates at -35 deg near nose contact) and K_Q 4 bounced one.
 K_Q_RUNWAY = 2.0
 K_QI_RUNWAY = 3.0
 #: The load factor the DAP feeds back is blended to a point this far ahead of the CG:
@@ -152,7 +153,7 @@ class PitchLoop:
             if q_c > q_lim:
                 q_c = q_lim
         q_err_deg = (s.q_sensed_rad_s - q_c) * _R2D
-        if phase is _ROLLOUT:
+        if q_cmd_rad_s == q_cmd_rad_s:  # derotating
             k_q, k_qi = K_Q_RUNWAY, K_QI_RUNWAY
         else:
             k_q, k_qi = K_Q, K_QI

@@ -98,8 +98,8 @@ def test_the_runway_hold_is_below_the_touchdown_attitude(ref):
 
 
 def test_rate_command_lowers_the_flown_peak_in_turbulence(ref):
-    """The nominal flight in moderate turbulence, seeds 2, 4 and 9 (peaks 2.9, 2.8, 2.7 deg/s with
-    the former attitude ramp): the rate command keeps them under 2.5 deg/s, none bounces."""
+    """The nominal flight in moderate turbulence, seeds 2, 4 and 9 (peaks 2.94, 2.83, 2.61 deg/s
+    with the former attitude ramp; 2.40, 1.82, 2.04 measured): under 2.5 deg/s, none bounces."""
     import twin
 
     peaks = []
@@ -110,17 +110,17 @@ def test_rate_command_lowers_the_flown_peak_in_turbulence(ref):
     assert max(peaks) < 2.5
 
 
-def test_still_air_nominal_peak_is_near_the_limit(ref):
+def test_still_air_nominal_peak_is_within_the_limit(ref):
     import twin
 
     td = twin.fly(ref)
     assert td.ok and td.bounce_count == 0
-    assert 1.5 < td.derotation_rate_dps < 2.02  # the command; 2.009 measured (limit 2 deg/s)
+    assert 1.5 < td.derotation_rate_dps <= 2.0  # the command, and the 2 deg/s limit (1.98)
 
 
 def test_flown_peak_rises_with_the_command(ref, monkeypatch):
-    """From 1.5 deg/s up (1.0 deg/s peaks at 2.2: the nose comes down at a lower speed, where
-    the last degree's slam is faster, docs/twin.md)."""
+    """From 1.5 deg/s up (1.98, 2.01, 2.55 deg/s at 1.5, 2.0, 2.5 commanded; 1.0 commanded peaks
+    higher, 2.28: the nose comes down at a lower speed, where the last degree is faster)."""
     import twin
     from twin.guidance import derotation
 
@@ -131,5 +131,4 @@ def test_flown_peak_rises_with_the_command(ref, monkeypatch):
         td = twin.fly(ref)
         assert td.ok
         peaks.append(td.derotation_rate_dps)
-    print(peaks)
     assert peaks[0] < peaks[1] < peaks[2]

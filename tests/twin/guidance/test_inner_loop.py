@@ -65,19 +65,13 @@ def test_banked_load_factor_command_with_its_floor():
 
 
 def test_attitude_hold_and_rollout_fly_the_attitude():
-    gains = {
-        Phase.FINAL_FLARE: (inner_loop.K_Q, inner_loop.K_QI),
-        Phase.ROLLOUT: (inner_loop.K_Q_RUNWAY, inner_loop.K_QI_RUNWAY),  # the runway's PI
-    }
     for phase, hold in ((Phase.FINAL_FLARE, True), (Phase.ROLLOUT, False)):
         pl = PitchLoop(DT, 0.0)
         s = state(theta_rad=0.15, nz_sensed_g=0.4)  # load-factor error ignored
         got = elevon(pl, s, dnz=0.5, phase=phase, hold=hold, th=0.2)
         assert pl.nz_cmd == 0.4
         q_c_deg = inner_loop.K_THETA * 0.05 * R2D
-        k_q, k_qi = gains[phase]
-        assert got == pytest.approx(-(k_q + k_qi * DT) * q_c_deg)
-    assert (inner_loop.K_Q_RUNWAY, inner_loop.K_QI_RUNWAY) == (2.0, 3.0)
+        assert got == pytest.approx(-(inner_loop.K_Q + inner_loop.K_QI * DT) * q_c_deg)
 
 
 def test_the_derotation_rate_command_replaces_the_attitude_hold():
@@ -85,11 +79,13 @@ def test_the_derotation_rate_command_replaces_the_attitude_hold():
     s = state(theta_rad=0.15, nz_sensed_g=1.0)
     q_c = -math.radians(1.5)  # 1.5 deg/s nose down, whatever the attitude error
     got = pl.elevon(Phase.ROLLOUT, False, 0.2, 0.0, 1.0, s, 0.0, q_c)
-    k = inner_loop.K_Q_RUNWAY + inner_loop.K_QI_RUNWAY * DT
+    assert (inner_loop.K_Q_RUNWAY, inner_loop.K_QI_RUNWAY) == (2.0, 3.0)
+    k = inner_loop.K_Q_RUNWAY + inner_loop.K_QI_RUNWAY * DT  # derotating: the runway's PI
     assert got == pytest.approx(k * 1.5)  # trailing edge down: nose down
-    # NaN: no rate command, the attitude hold's
+    # NaN: no rate command, the attitude hold's (with the airborne gains: the hold)
     nan = PitchLoop(DT, 0.0).elevon(Phase.ROLLOUT, False, 0.2, 0.0, 1.0, s, 0.0, math.nan)
-    assert nan == pytest.approx(-k * inner_loop.K_THETA * 0.05 * R2D)
+    k_hold = inner_loop.K_Q + inner_loop.K_QI * DT
+    assert nan == pytest.approx(-k_hold * inner_loop.K_THETA * 0.05 * R2D)
 
 
 def test_tail_scrape_limit_in_the_final_flare_and_rollout_only():
