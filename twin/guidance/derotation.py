@@ -12,8 +12,8 @@ equivalent airspeed falls to :func:`derotation_keas`, then a pitch-rate command
 (:meth:`Derotation.rate_command`): q_c = -rate, reached over ``ONSET_S`` (no step in the
 command), fed to the DAP's rate loop directly (feedback on q, no attitude loop on top), until the
 attitude reaches ``THETA_FLOOR_DEG``, where the attitude hold K_THETA (floor - theta) takes over
-and presses the nose gear down.  The pitch loop's runway gains are stiffer than the airborne ones
-(:data:`twin.guidance.inner_loop.K_QI_RUNWAY`): see there.
+and presses the nose gear down.  While derotating the rate PI's gains are stiffer than the
+airborne ones (:data:`twin.guidance.inner_loop.K_QI_RUNWAY`): see there.
 
 Why a rate command: the earlier scheme ramped an attitude command (led by rate / K_THETA) into
 the attitude hold, an attitude PI around the rate PI.  With the mains on the runway the vehicle
@@ -22,9 +22,10 @@ pivots about them: as the attitude and the speed fall the lift falls, the main-g
 hold the rate.  The attitude loop's correction (pull the attitude back to a ramp it has fallen
 behind, then overshoot) and the step of the command at the start added to the gust response:
 the nominal flight in moderate turbulence peaked at 2.5-2.9 deg/s for 1.5 commanded.  The rate
-is what the requirement limits and what the orbiter's autoland commanded; the measured effect is
-in docs/twin.md.  The elevon feed-forward (``K_FF``, ``K_FF2``) still carries most of the
-growing nose-down moment: without it the rate loop's integrator lags it by over 2 deg/s.
+is what the requirement limits (and what the orbiter's autoland is said to have commanded
+[unverified]); the measured effect is in docs/twin.md.  The elevon feed-forward (``K_FF``,
+``K_FF2``) still carries most of the growing nose-down moment: without it the rate command
+peaked at 4.5 deg/s on the nominal flight in moderate turbulence (airborne PI gains).
 
 The peak is recorded (``Touchdown.derotation_rate_dps``, :mod:`twin.ground`: true body rate,
 100 Hz, from the derotation start to the first nose-gear contact, the contact step excluded)
