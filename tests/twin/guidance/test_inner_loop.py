@@ -74,6 +74,20 @@ def test_attitude_hold_and_rollout_fly_the_attitude():
         assert got == pytest.approx(-(inner_loop.K_Q + inner_loop.K_QI * DT) * q_c_deg)
 
 
+def test_the_derotation_rate_command_replaces_the_attitude_hold():
+    pl = PitchLoop(DT, 0.0)
+    s = state(theta_rad=0.15, nz_sensed_g=1.0)
+    q_c = -math.radians(1.5)  # 1.5 deg/s nose down, whatever the attitude error
+    got = pl.elevon(Phase.ROLLOUT, False, 0.2, 0.0, 1.0, s, 0.0, q_c)
+    assert (inner_loop.K_Q_RUNWAY, inner_loop.K_QI_RUNWAY) == (2.0, 3.0)
+    k = inner_loop.K_Q_RUNWAY + inner_loop.K_QI_RUNWAY * DT  # derotating: the runway's PI
+    assert got == pytest.approx(k * 1.5)  # trailing edge down: nose down
+    # NaN: no rate command, the attitude hold's (with the airborne gains: the hold)
+    nan = PitchLoop(DT, 0.0).elevon(Phase.ROLLOUT, False, 0.2, 0.0, 1.0, s, 0.0, math.nan)
+    k_hold = inner_loop.K_Q + inner_loop.K_QI * DT
+    assert nan == pytest.approx(-k_hold * inner_loop.K_THETA * 0.05 * R2D)
+
+
 def test_tail_scrape_limit_in_the_final_flare_and_rollout_only():
     theta = math.radians(inner_loop.THETA_MAX_DEG)
     s = state(theta_rad=theta, nz_sensed_g=math.cos(GAMMA) - 0.5)  # asks for a pull-up
