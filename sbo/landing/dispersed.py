@@ -15,6 +15,9 @@ together with the input vector, the outputs and the statuses (so each stays exac
   :class:`~sbo.landing.LandingProblem` does; the last plan is reused for the same i-loads), the
   twin flies the landing problem's vehicle on the default runway, and the outcome is the landing
   problem's (:data:`~sbo.landing.LANDING_OUTPUTS`, its statuses; any exception is ``error``);
+  with ``record=True`` (a chance-constrained robust run, :mod:`sbo.landing.robust_chance`) the
+  outputs go on with every other Monte Carlo output and the draw's ``weight_lb``
+  (:data:`RECORD_OUTPUTS`: what the requirements read);
 * :data:`MONTECARLO` (``"twin-montecarlo"``, :meth:`DispersedFlight.montecarlo`), one flight of
   the Monte Carlo (:mod:`sbo.landing.montecarlo`): one reference planned once, inputs ``index``
   then the drawn values (:func:`draw_names`, so a stored flight carries its draw), the Monte
@@ -37,7 +40,14 @@ import numpy as np
 from sbo.landing.spec import LANDING_FAILURE_STATUSES, LANDING_OUTPUTS
 from sbo.problems.protocol import Outcome
 
-__all__ = ["MAX_INDEX", "MONTECARLO", "ROBUST_MEMBER", "DispersedFlight", "draw_names"]
+__all__ = [
+    "MAX_INDEX",
+    "MONTECARLO",
+    "ROBUST_MEMBER",
+    "DispersedFlight",
+    "draw_names",
+    "record_outputs",
+]
 
 #: Problem id of a robust landing query's member flight.
 ROBUST_MEMBER = "landing-dispersed-flight"
@@ -45,6 +55,14 @@ ROBUST_MEMBER = "landing-dispersed-flight"
 MONTECARLO = "twin-montecarlo"
 #: Largest Monte Carlo draw index (the box of ``index``; fixed, so a resumed run may add flights).
 MAX_INDEX = 2**31 - 1
+
+
+def record_outputs() -> tuple[str, ...]:
+    """Outputs of a recording robust member: :data:`~sbo.landing.LANDING_OUTPUTS`, the other
+    Monte Carlo outputs (:data:`~sbo.landing.montecarlo.summary.OUTPUTS`) and ``weight_lb``."""
+    from sbo.landing.montecarlo.summary import OUTPUTS
+
+    return (*LANDING_OUTPUTS, *(o for o in OUTPUTS if o not in LANDING_OUTPUTS), "weight_lb")
 
 
 def draw_names() -> tuple[str, ...]:
@@ -80,6 +98,9 @@ class DispersedFlight:
         replaces its weight and CG).
     runway : twin.Runway, optional
         Monte Carlo: the runway the touchdown is classified on.
+    record : bool
+        Robust member: output :func:`record_outputs` (what the requirements read), not only
+        the landing problem's.
 
     Raises
     ------
@@ -98,6 +119,7 @@ class DispersedFlight:
         reference: Any = None,
         vehicle: Any = None,
         runway: Any = None,
+        record: bool = False,
     ) -> None:
         if problem_id not in (ROBUST_MEMBER, MONTECARLO):
             raise ValueError(
@@ -113,11 +135,14 @@ class DispersedFlight:
         self.seed = int(seed)
         self.n = int(n)
         self.base, self.reference, self.vehicle, self.runway = base, reference, vehicle, runway
+        self.record = bool(record)
+        if self.record and problem_id != ROBUST_MEMBER:
+            raise ValueError(f"record applies to {ROBUST_MEMBER} only")
         self._last: tuple[tuple[float, ...], Any] | None = None  # the last plan (per process)
         if problem_id == ROBUST_MEMBER:
             self.input_names = (*base.input_names, "draw_index")
             self.bounds = np.vstack([base.bounds, [[0.0, float(max(self.n - 1, 0))]]])
-            self.output_names = LANDING_OUTPUTS
+            self.output_names = record_outputs() if self.record else LANDING_OUTPUTS
             self.failure_statuses = LANDING_FAILURE_STATUSES
         else:
             self._montecarlo_layout()
@@ -141,10 +166,12 @@ class DispersedFlight:
         )
 
     @classmethod
-    def robust_member(cls, base: Any, dispersions: Any, seed: int, n: int) -> DispersedFlight:
+    def robust_member(
+        cls, base: Any, dispersions: Any, seed: int, n: int, record: bool = False
+    ) -> DispersedFlight:
         """The member flight of a robust landing query: ``(i-loads..., draw_index) -> touchdown``
-        (:data:`ROBUST_MEMBER`)."""
-        return cls(ROBUST_MEMBER, dispersions, seed, n, base=base)
+        (:data:`ROBUST_MEMBER`; ``record``: :func:`record_outputs`)."""
+        return cls(ROBUST_MEMBER, dispersions, seed, n, base=base, record=record)
 
     @classmethod
     def montecarlo(
@@ -158,6 +185,7 @@ class DispersedFlight:
 
     def __getstate__(self) -> dict[str, Any]:
         keep = ("problem_id", "dispersions", "seed", "n", "base", "reference", "vehicle", "runway")
+        keep += ("record",)
         return {k: getattr(self, k) for k in keep}
 
     def __setstate__(self, state: dict[str, Any]) -> None:
@@ -212,12 +240,23 @@ class DispersedFlight:
             if isinstance(reference, Exception):
                 return Outcome.failure("infeasible", str(reference), time.perf_counter() - t0)
             vehicle = self.base.vehicle if self.base.vehicle is not None else twin.Vehicle()
-            td = self._touchdown(reference, int(round(float(x[-1]))), vehicle)
+            index = int(round(float(x[-1])))
+            td = self._touchdown(reference, index, vehicle)
         except Exception as exc:  # noqa: BLE001 - every failure becomes a stored outcome
             return Outcome.failure(
                 "error", f"{type(exc).__name__}: {exc}", time.perf_counter() - t0
             )
-        return self.base.outcome(td, time.perf_counter() - t0)
+        out = self.base.outcome(td, time.perf_counter() - t0)
+        if not self.record or not out.y:
+            return out
+        return self._recorded(out, td, index)
+
+    def _recorded(self, out: Outcome, td: Any, index: int) -> Outcome:
+        """``out`` with the other Monte Carlo outputs and the draw's weight appended (an ``ok``
+        flight with a non-finite one is not ok, as in the Monte Carlo: :class:`Outcome`)."""
+        weight = float(self.dispersions.draw(self.seed, index).values["weight_lb"])
+        extra = [float(getattr(td, n)) for n in self.output_names[len(out.y) : -1]]
+        return Outcome((*out.y, *extra, weight), out.status, out.reason, out.wall_s)
 
     def _evaluate_montecarlo(self, x: np.ndarray) -> Outcome:
         """Fly draw ``int(x[0])`` of the fixed reference (a failing flight is a status)."""

@@ -17,13 +17,17 @@ one-line message. TOML layout (every section and key optional; unknown keys are 
     [problem]    for run.problem = "module:function" or "cmd:<command>": inputs, outputs, nominal,
                  ... (passed to :func:`sbo.problems.load_problem`)
     [robust]     n, seed, statistic, beta, k, failure_loss, surrogate, turbulence, dispersions
-                 (a file name or a table); landing problem only
-                 (:class:`sbo.landing.robust_config.RobustConfig`)
+                 (a file name or a table), requirements, estimator, verify_candidates,
+                 verify_min_flights, verify_cap, verify_batch, verify_confidence; landing
+                 problem only (:class:`sbo.landing.robust_config.RobustConfig`)
 
 ``--robust N`` (or a ``[robust]`` table) scores every query over N dispersed flights
 (docs/robust.md); ``--robust N`` overrides ``robust.n``. A robust run's initial design defaults
 to :data:`sbo.landing.robust_config.ROBUST_N_INITIAL` (100) points instead of 400, as each costs
-N flights.
+N flights. ``--requirements default|FILE`` (``robust.requirements``) makes it chance-constrained
+(docs/robust.md, "Chance-constrained design"): one margin per requirement, a constrained search,
+then ``--verify-candidates`` leading designs flown on fresh draws until decided
+(``--verify-min-flights``, ``--verify-cap``); these flags need ``--robust`` / ``[robust]``.
 
 A flag and its config key are checked once, by the dataclass that holds the value (a flag is
 read as an integer, its range is the dataclass's): :class:`RunSettings` (``--workers`` and
@@ -193,6 +197,35 @@ def build_parser() -> argparse.ArgumentParser:
         "per-flight landing loss by default; [robust] in the config sets the rest; the "
         "initial design defaults to 100 points)",
     )
+    a(
+        "--requirements",
+        metavar="FILE|default",
+        help="chance-constrained robust design: every query gets one margin per landing "
+        "requirement and the search keeps them >= 0 (needs --robust; docs/robust.md)",
+    )
+    a(
+        "--estimator",
+        metavar="NAME",
+        help="chance-constraint estimator of --requirements: normal (default) or beta",
+    )
+    a(
+        "--verify-candidates",
+        type=integer,
+        metavar="K",
+        help="--requirements: leading designs flown on fresh draws after the search (default 3)",
+    )
+    a(
+        "--verify-min-flights",
+        type=integer,
+        metavar="N",
+        help="--requirements: first look of each verification Monte Carlo (default 3000)",
+    )
+    a(
+        "--verify-cap",
+        type=integer,
+        metavar="N",
+        help="--requirements: most flights of each verification Monte Carlo (default 12000)",
+    )
     add_seed_option(p, default=None, help="root seed, 0 .. 2**31 - 1 (default 0)")
     a("--out", metavar="DIR", help="output directory (default runs/sbo)")
     a("--quiet", action="store_true", help="no progress bars")
@@ -283,7 +316,7 @@ def parse(argv: Sequence[str] | None = None) -> RunPlan:
     objective = from_dict(ObjectiveSettings, data.get("objective", {}), "objective")
     if args.resume and args.overwrite:
         raise ConfigError("--resume and --overwrite exclude each other")
-    robust = _robust(data.get("robust"), args.robust)
+    robust = _robust(data.get("robust"), args.robust, _chance_flags(args))
     method_options = dict(data.get("method", {}))
     if args.batch is not None:
         if run.method != "ensemble":
@@ -301,8 +334,32 @@ def parse(argv: Sequence[str] | None = None) -> RunPlan:
     )
 
 
-def _robust(table: Mapping[str, Any] | None, n: int | None) -> RobustConfig | None:
-    """The robust settings of ``[robust]`` and ``--robust N`` (None: not robust)."""
+#: Chance-constraint flags and the ``[robust]`` keys they set.
+_CHANCE_FLAGS: dict[str, str] = {
+    "requirements": "requirements",
+    "estimator": "estimator",
+    "verify_candidates": "verify_candidates",
+    "verify_min_flights": "verify_min_flights",
+    "verify_cap": "verify_cap",
+}
+
+
+def _chance_flags(args: argparse.Namespace) -> dict[str, Any]:
+    """The chance-constraint flags given (``[robust]`` key -> value)."""
+    return {
+        key: getattr(args, f) for f, key in _CHANCE_FLAGS.items() if getattr(args, f) is not None
+    }
+
+
+def _robust(
+    table: Mapping[str, Any] | None, n: int | None, chance: Mapping[str, Any] | None = None
+) -> RobustConfig | None:
+    """The robust settings of ``[robust]``, ``--robust N`` and the chance flags (None: not
+    robust; a chance flag without them is a :class:`ConfigError` naming it)."""
+    chance = dict(chance or {})
     if table is None and n is None:
+        if chance:
+            flag = "--" + next(iter(chance)).replace("_", "-")
+            raise ConfigError(f"{flag}: applies only with --robust N (or a [robust] table)")
         return None
-    return RobustConfig.from_mapping(_merge(table or {}, n=n))
+    return RobustConfig.from_mapping(_merge(table or {}, n=n, **chance))

@@ -14,10 +14,17 @@ its query's outcome is :func:`sbo.problems.robust.aggregate` of the member fligh
 landing objective of one flight (:func:`~sbo.landing.landing_objective`) and the goal tolerances
 (:data:`~sbo.landing.LANDING_TOLERANCES`). Its :meth:`~RobustLandingProblem.evaluate` flies the N
 flights serially (same result, no per-flight storage).
+
+**Chance constraints.** With ``robust.requirements`` the member flights record what the
+requirements read, and the query's outputs go on with one normalised chance-constraint margin
+per requirement (``cc_<name>``, :mod:`sbo.landing.robust_chance`), named by
+:attr:`RobustLandingProblem.constraint_outputs` (outputs that must be >= 0; the engine's search
+and ranking read only that). The robust loss is the same statistic of the same landing loss.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import tomllib
 from pathlib import Path
 from typing import Any
@@ -27,6 +34,7 @@ import numpy as np
 from sbo.config import ConfigError
 from sbo.landing.dispersed import DispersedFlight
 from sbo.landing.problem import LandingProblem, build_landing_problem
+from sbo.landing.robust_chance import ChanceConstraints, member_flights
 from sbo.landing.robust_config import RobustConfig
 from sbo.landing.spec import (
     LANDING_FAILURE_STATUSES,
@@ -74,7 +82,13 @@ class RobustLandingProblem:
         self.n_members = config.n
         self.flight_objective = landing_objective()
         self.flight_tolerances = tuple(LANDING_TOLERANCES[n] for n in LANDING_OUTPUTS)
-        self._flight = DispersedFlight.robust_member(base, dispersions, config.seed, config.n)
+        self.chance = chance_constraints(config)
+        #: outputs that must be >= 0 (the chance constraints; empty without requirements)
+        self.constraint_outputs: tuple[str, ...] = self.chance.names if self.chance else ()
+        self.output_names = (*self.output_names, *self.constraint_outputs)
+        self._flight = DispersedFlight.robust_member(
+            base, dispersions, config.seed, config.n, record=self.chance is not None
+        )
 
     def default_objective(self) -> Objective:
         """Loss = the robust loss (auxiliary outputs weigh 0)."""
@@ -82,13 +96,16 @@ class RobustLandingProblem:
 
     def fingerprint_extra(self) -> dict[str, Any]:
         """The still-air problem's, plus the robust settings and the resolved dispersion set."""
-        robust = self.config.to_dict()
+        robust = self.config.fingerprint_dict()
         robust.pop("dispersions")  # the resolved set below is what matters
-        return {
+        extra = {
             **self.base.fingerprint_extra(),
             "robust": robust,
             "dispersions": self.dispersions.to_dict(),
         }
+        if self.chance is not None:  # the resolved requirement set, not the file name
+            extra["chance"] = self.chance.to_dict()
+        return extra
 
     # ------------------------------------------------------------------ expanded problem
     def member_problem(self) -> DispersedFlight:
@@ -100,8 +117,17 @@ class RobustLandingProblem:
         return (*(float(v) for v in x), float(j))
 
     def aggregate(self, outcomes: list[Outcome]) -> Outcome:
-        """The query's outcome from its N flights (in draw order): :func:`sbo.problems.robust.aggregate`."""
-        return aggregate(outcomes, self.flight_objective, self.flight_tolerances, self.config)
+        """The query's outcome from its N flights (in draw order): :func:`sbo.problems.robust.aggregate`,
+        then the chance-constraint margins (module docstring)."""
+        if self.chance is None:
+            return aggregate(outcomes, self.flight_objective, self.flight_tolerances, self.config)
+        k = len(LANDING_OUTPUTS)
+        landing = [dataclasses.replace(o, y=o.y[:k]) if o.y else o for o in outcomes]
+        out = aggregate(landing, self.flight_objective, self.flight_tolerances, self.config)
+        if not out.ok:
+            return out
+        flights = member_flights(outcomes, self._flight.output_names)
+        return dataclasses.replace(out, y=(*out.y, *self.chance.margins(flights)))
 
     def screen(self, x: np.ndarray) -> str | None:
         """ALIP's verdict on the i-loads (:meth:`LandingProblem.screen`): every member flight
@@ -119,6 +145,19 @@ class RobustLandingProblem:
 
     def __repr__(self) -> str:
         return f"RobustLandingProblem(base={self.base!r}, config={self.config!r})"
+
+
+def chance_constraints(config: RobustConfig) -> ChanceConstraints | None:
+    """The chance constraints of ``robust.requirements`` (None when not set)."""
+    if not config.chance:
+        return None
+    from sbo.landing.dispersed import record_outputs
+    from sbo.landing.montecarlo.decide import load_requirements
+    from twin.runway import Runway
+
+    return ChanceConstraints(
+        load_requirements(config.requirements, Runway()), set(record_outputs()), config.estimator
+    )
 
 
 def load_dispersions(config: RobustConfig) -> Any:

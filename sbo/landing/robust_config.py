@@ -21,14 +21,27 @@ from typing import Any
 import numpy as np
 
 from sbo.config import ConfigError, check_seed
+from sbo.problems.chance import ESTIMATORS
 from sbo.problems.robust import STATISTICS, TARGETS
 from twin.disturbances import TURBULENCE_LEVELS
 
-__all__ = ["ROBUST_N_INITIAL", "RobustConfig"]
+__all__ = ["CHANCE_KEYS", "ROBUST_N_INITIAL", "VERIFY_KEYS", "RobustConfig"]
 
 #: Initial-design size of a robust run unless set (each point costs N flights; the still-air
 #: default is 400).
 ROBUST_N_INITIAL = 100
+#: Keys of the chance-constrained design (left out of a store's fingerprint when unused, so a
+#: robust store written before them still resumes).
+CHANCE_KEYS: tuple[str, ...] = ("requirements", "estimator")
+#: Keys of the verification stage (never in the fingerprint: it runs after the search, in
+#: stores of its own).
+VERIFY_KEYS: tuple[str, ...] = (
+    "verify_candidates",
+    "verify_min_flights",
+    "verify_cap",
+    "verify_batch",
+    "verify_confidence",
+)
 
 
 @dataclass(frozen=True)
@@ -62,6 +75,19 @@ class RobustConfig:
     dispersions : str or dict
         A dispersion TOML file, or an inline ``[robust.dispersions]`` table (empty: the default
         set at ``turbulence``).
+    requirements : str
+        ``""`` (default: no chance constraints), ``"default"`` or a requirements TOML file
+        (:func:`sbo.landing.montecarlo.decide.load_requirements`): every query gets one
+        chance-constraint margin per requirement (:mod:`sbo.landing.robust_chance`).
+    estimator : str
+        One of :data:`sbo.problems.chance.ESTIMATORS` (default ``"normal"``).
+    verify_candidates : int
+        Leading candidates flown on fresh draws after the search (>= 1, default 3).
+    verify_min_flights, verify_cap, verify_batch : int
+        Their Monte Carlo until decided: first look, cap and batch (flights; defaults 3000,
+        12000, 500; ``1 <= min_flights <= cap``).
+    verify_confidence : float
+        Confidence of the verification verdict over all looks, in (0, 1) (default 0.95).
     """
 
     n: int = 16
@@ -73,6 +99,13 @@ class RobustConfig:
     surrogate: str = "loss"
     turbulence: str = "moderate"
     dispersions: Any = field(default_factory=dict)
+    requirements: str = ""
+    estimator: str = "normal"
+    verify_candidates: int = 3
+    verify_min_flights: int = 3000
+    verify_cap: int = 12000
+    verify_batch: int = 500
+    verify_confidence: float = 0.95
 
     def __post_init__(self) -> None:
         def bad(name: str, why: str) -> ConfigError:
@@ -97,12 +130,50 @@ class RobustConfig:
             raise bad("turbulence", f"must be one of {', '.join(TURBULENCE_LEVELS)}")
         if not isinstance(self.dispersions, str | Mapping):
             raise bad("dispersions", "must be a file name or a table")
+        self._check_chance(bad)
         for name in ("beta", "k", "failure_loss"):
             object.__setattr__(self, name, float(getattr(self, name)))
         object.__setattr__(self, "n", int(self.n))
+        for name in VERIFY_KEYS[:-1]:
+            object.__setattr__(self, name, int(getattr(self, name)))
+        object.__setattr__(self, "verify_confidence", float(self.verify_confidence))
         object.__setattr__(self, "seed", int(self.seed))
         if isinstance(self.dispersions, Mapping):
             object.__setattr__(self, "dispersions", dict(self.dispersions))
+
+    def _check_chance(self, bad: Any) -> None:
+        """The chance-constraint and verification keys."""
+        if not isinstance(self.requirements, str):
+            raise bad("requirements", "must be 'default' or a requirements TOML file name")
+        if self.estimator not in ESTIMATORS:
+            raise bad("estimator", f"must be one of {', '.join(ESTIMATORS)}")
+        for name in ("verify_candidates", "verify_min_flights", "verify_cap", "verify_batch"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int | np.integer) or v < 1:
+                raise bad(name, "must be an integer >= 1")
+        if self.verify_min_flights > self.verify_cap:
+            raise bad("verify_min_flights", f"must be <= verify_cap ({self.verify_cap})")
+        c = self.verify_confidence
+        if isinstance(c, bool) or not isinstance(c, int | float) or not 0.0 < c < 1.0:
+            raise bad("verify_confidence", "must be in (0, 1)")
+        if not self.requirements:
+            changed = [k for k in VERIFY_KEYS if getattr(self, k) != _DEFAULTS[k]]
+            if changed or self.estimator != "normal":
+                key = (changed or ["estimator"])[0]
+                raise bad(key, "applies only with robust.requirements (--requirements)")
+
+    @property
+    def chance(self) -> bool:
+        """Chance-constrained design: requirements are set."""
+        return bool(self.requirements)
+
+    def fingerprint_dict(self) -> dict[str, Any]:
+        """:meth:`to_dict` without the verification keys (and without the chance keys when no
+        requirements are set), for a store's fingerprint."""
+        d = self.to_dict()
+        for k in VERIFY_KEYS + (() if self.chance else CHANCE_KEYS):
+            d.pop(k)
+        return d
 
     @classmethod
     def from_mapping(cls, table: Mapping[str, Any]) -> RobustConfig:
@@ -124,3 +195,8 @@ class RobustConfig:
     def to_dict(self) -> dict[str, Any]:
         """JSON-friendly form (store fingerprints, results)."""
         return asdict(self)
+
+
+_DEFAULTS: dict[str, Any] = {
+    k: f.default for k, f in RobustConfig.__dataclass_fields__.items() if k in VERIFY_KEYS
+}
