@@ -179,7 +179,42 @@ def _live_report(plan: RunPlan, problem: Any, loop_cfg: Any) -> Any:
         return LiveReport(plan.out_dir, title, context)
     from sbo.landing.report import trajectory_section
 
-    return LiveReport(plan.out_dir, title, context, fly, case_section=trajectory_section)
+    section = trajectory_section
+    if plan.robust is not None and plan.robust.chance:
+        from sbo.landing.robust_verify import verification_lines
+
+        def section(flights: Any, result: Any, *rest: Any) -> list[str]:
+            return [*trajectory_section(flights, result, *rest), *verification_lines(result)]
+
+    return LiveReport(plan.out_dir, title, context, fly, case_section=section)
+
+
+def _verified(plan: RunPlan, problem: Any, loop: Any, result: Any, evaluator: Any) -> Any:
+    """A chance-constrained run's result after its verification stage
+    (:mod:`sbo.landing.robust_verify`): ``best`` is the chosen design, ``extra.verification``
+    the verdicts. Unchanged for any other run or without a successful query."""
+    if plan.robust is None or not plan.robust.chance:
+        return result
+    from sbo.landing.robust_verify import leading_candidates, monte_carlo_fly, verify
+
+    cfg = plan.robust
+    records = [r for r in loop.simulated()]
+    cands = leading_candidates(
+        records, loop.loss, problem.output_names, problem.constraint_outputs,
+        cfg.verify_candidates,
+    )  # fmt: skip
+    if not cands:
+        return result
+    fly = monte_carlo_fly(
+        problem, plan.store_path, plan.run.run_id, evaluator, plan.resume, plan.overwrite
+    )
+    mode = result.extra.get("constraints", {}).get("mode", "")
+    v = verify(problem, cands, fly, len(evaluator.store), mode)
+    chosen = next(r for r in records if r.key == v.design.candidate.key)
+    best = loop._point(chosen)
+    return dataclasses.replace(
+        result, best=best, extra={**result.extra, "verification": v.to_dict()}
+    )
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -234,7 +269,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             refreshing.callback = lambda: live.maybe_refresh(loop.result)
             try:
                 live.maybe_refresh(loop.result)  # the page exists from the start
-                result = loop.run()
+                result = _verified(plan, problem, loop, loop.run(), evaluator)
             except KeyboardInterrupt:
                 _final_page(live, loop)
                 print(
@@ -270,10 +305,22 @@ def main(argv: Sequence[str] | None = None) -> int:
     print(
         f"{prog}: {result.stop_reason} after {result.iterations} iterations, "
         f"{result.n_evaluations} evaluations{screened_s}; loss nominal {nominal} -> best "
-        f"{best}{red_s}"
+        f"{best}{red_s}{_verdict_note(result)}"
     )
     print(f"{prog}: report: {report}")
     return 0
+
+
+def _verdict_note(result: Any) -> str:
+    """The closing line's verdict of a chance-constrained run (empty for any other)."""
+    v = result.extra.get("verification")
+    if not v:
+        return ""
+    return (
+        f"; verified design {v['chosen_key']}: {v['status']} ({v['rule']}; search mode "
+        f"{v['mode']}; {v['n_design_flights']} design + {v['n_verification_flights']} "
+        "verification flights)"
+    )
 
 
 def _final_page(live: Any, loop: Any) -> None:

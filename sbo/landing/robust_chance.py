@@ -86,16 +86,22 @@ class ChanceConstraints:
         self.evaluated = tuple(r for r in requirements if all(q in recorded for q in r.reads))
         self.names = tuple(constraint_name(r) for r in self.evaluated)
 
-    def estimates(self, flights: Sequence[dict[str, Any]]) -> list[ChanceEstimate]:
-        """One estimate per evaluated requirement, over the members' ``flights``."""
+    def estimates(
+        self, flights: Sequence[dict[str, Any]], estimator: str | None = None
+    ) -> list[ChanceEstimate]:
+        """One estimate per evaluated requirement, over the members' ``flights`` (with
+        ``estimator``, default the configured one)."""
+        name = estimator or self.estimator
         return [
-            estimate(self.estimator, sides(r, flights), r.level, r.quantity in COUNT_QUANTITIES)
+            estimate(name, sides(r, flights), r.level, r.quantity in COUNT_QUANTITIES)
             for r in self.evaluated
         ]
 
-    def margins(self, flights: Sequence[dict[str, Any]]) -> tuple[float, ...]:
+    def margins(
+        self, flights: Sequence[dict[str, Any]], estimator: str | None = None
+    ) -> tuple[float, ...]:
         """The normalised margins (the ``cc_*`` outputs), one per evaluated requirement."""
-        return tuple(e.margin for e in self.estimates(flights))
+        return tuple(e.margin for e in self.estimates(flights, estimator))
 
     def to_dict(self) -> dict[str, Any]:
         """Fingerprint form: the estimator and the requirement set judged."""

@@ -81,6 +81,9 @@ class MethodSpec:
         Purpose string of its seed (:func:`baseline_seed`; default ``"baseline/<name>"``).
     package : str
         An optional package it needs (``""``: none), checked before a run.
+    takes_constraints : bool
+        The baseline takes ``constraint_indices``, the problem's ``constraint_outputs``
+        (:mod:`sbo.search.constraints`), when the problem declares some.
     """
 
     name: str
@@ -90,6 +93,7 @@ class MethodSpec:
     needs_objective: bool = False
     seed_purpose: str = ""
     package: str = ""
+    takes_constraints: bool = False
 
     def baseline_class(self) -> Callable[..., Any]:
         """The baseline's class (imports its module)."""
@@ -135,6 +139,7 @@ REGISTRY: dict[str, MethodSpec] = {
             "BoTorch multi-output GP on the outputs, MC objective, x p(ok|x)",
             _B + "botorch_feasible:BoTorchComposite",
             needs_objective=True,
+            takes_constraints=True,
         ),
         MethodSpec(
             "cmaes",
@@ -185,8 +190,12 @@ def make_baseline_for(
     config: LoopConfig,
     objective: Objective,
     options: Mapping[str, Any] | None = None,
+    constraint_indices: tuple[int, ...] = (),
 ) -> Any:
     """The baseline of method ``name`` for a run (ValueError: unknown name or bad option).
+
+    ``constraint_indices`` (the problem's constraint outputs) go to a baseline that takes them
+    (:attr:`MethodSpec.takes_constraints`); the others ignore the constraints.
 
     For ``"ensemble"`` (not a baseline) the validated
     :class:`~sbo.methods.ensemble.EnsembleOptions`, so that a caller checking a method's options
@@ -201,6 +210,8 @@ def make_baseline_for(
     kw.update(spec.options)
     if spec.needs_objective:
         kw["objective"] = objective
+    if spec.takes_constraints and constraint_indices:
+        kw["constraint_indices"] = tuple(constraint_indices)
     kw.update(options or {})
     if spec.package == "hebo":
         from sbo.methods.baselines.hebo_search import hebo_available
@@ -261,5 +272,9 @@ def make_method(
 
     if objective is None:
         objective = problem.default_objective()
-    base = make_baseline_for(name, len(problem.input_names), config, objective, options)
+    from sbo.search.constraints import constraint_indices
+
+    base = make_baseline_for(
+        name, len(problem.input_names), config, objective, options, constraint_indices(problem)
+    )
     return BaselineMethod(problem, objective, config, baseline=base, **kwargs)

@@ -103,7 +103,11 @@ class BaselineMethod(MethodLoop):
         t0 = time.perf_counter()
         self._sync(i)
         x = self._to_x(self.baseline.ask())
-        return x, {"predicted_loss": None, "search_s": time.perf_counter() - t0}
+        stats: dict[str, Any] = {"predicted_loss": None, "search_s": time.perf_counter() - t0}
+        modes = getattr(self.baseline, "constraint_modes", None)
+        if modes:  # a baseline searching with the output constraints
+            stats["constraint_mode"] = modes[-1]
+        return x, stats
 
     def result(self) -> Result:
         res = super().result()
@@ -112,4 +116,6 @@ class BaselineMethod(MethodLoop):
             or self.method_info()["settings"].get("failure_policy"),
             "initial_best_loss": res.extra.get("initial_best_loss"),
         }
+        if "constraints" in res.extra:
+            extra["constraints"] = res.extra["constraints"]
         return dataclasses.replace(res, hyper={}, extra=extra)

@@ -239,6 +239,11 @@ class EnsembleMethod(MethodLoop):
         t_train = time.perf_counter() - t0
         lo_b, width = self.bounds[:, 0], self.bounds[:, 1] - self.bounds[:, 0]
         best = min(ok, key=self.loss)
+        cons = self.constraints()
+        best_value = self.loss(best)
+        if cons is not None:  # the centre and EI's incumbent by the constrained rank
+            best = self.best_record() or best
+            best_value = cons.value(self.objective, best.outputs, self.loss(best))
         center = (np.asarray(best.inputs) - lo_b) / width
         tr = self.trust_region_state(b)
         k = opts.global_every
@@ -254,7 +259,7 @@ class EnsembleMethod(MethodLoop):
 
         def value(u: torch.Tensor, m: torch.Tensor = member) -> torch.Tensor:
             x = lo_t + u * w_t
-            v = acq(member_losses(ens, self.objective, x), self.loss(best), m[: len(u)])
+            v = acq(member_losses(ens, self.objective, x, cons), best_value, m[: len(u)])
             if feas is not None:
                 v = v + cfg.feasibility_weight * feas.penalty(x)
             return v
@@ -276,7 +281,10 @@ class EnsembleMethod(MethodLoop):
             more = select_batch(fill, fvals, self.q - len(picked), np.vstack([evaluated, U]), 0.0)
             U = np.vstack([U, fill[more]])
         Xq = np.clip(lo_b + U * width, self.bounds[:, 0], self.bounds[:, 1])
-        return Xq, self._stats(ens, feas, Xq, tr, length, len(X), t_train, t0)
+        stats = self._stats(ens, feas, Xq, tr, length, len(X), t_train, t0)
+        if cons is not None:
+            stats = [{**st, "constraint_mode": cons.mode} for st in stats]
+        return Xq, stats
 
     def _stats(self, ens, feas, Xq, tr, length, n_train, t_train, t0) -> list[dict[str, Any]]:
         with torch.no_grad(), torch_threads(self.options.ensemble.threads):
@@ -320,6 +328,7 @@ class EnsembleMethod(MethodLoop):
             "batch": self.q,
             "trust_region": self.trust_region_state(b).to_dict(),
             "feasible_share": sum(r.ok for r in queries) / len(queries) if queries else None,
+            **({"constraints": res.extra["constraints"]} if "constraints" in res.extra else {}),
             "initial_design": self._get_meta("initial_design")
             or {"rule": self.options.initial_rule, "n_design": self.config.n_initial},
         }

@@ -121,6 +121,7 @@ def search_proposal(
     tune_s: float = 0.0,
     init: Surrogate | None = None,
     classifier_records: Sequence[EvaluationRecord] | None = None,
+    constraints: Any = None,
 ) -> tuple[np.ndarray | None, dict[str, Any]]:
     """Fit a fresh surrogate on (X, Y) and search it: iteration ``i``'s proposal and its stats.
 
@@ -150,6 +151,9 @@ def search_proposal(
     classifier_records : sequence of EvaluationRecord, optional
         The records the :func:`feasibility_model` is fitted on (default: ``records``), e.g.
         with a previous run's records added.
+    constraints : sbo.search.constraints.Constraints, optional
+        Output constraints of the problem in this iteration's mode; the stats then hold
+        ``constraint_mode``.
 
     Returns
     -------
@@ -173,6 +177,7 @@ def search_proposal(
         evaluated,
         feasibility=feasibility,
         feasibility_weight=config.feasibility_weight,
+        constraints=constraints,
     )
     stats = {
         "predicted_loss": found.loss if math.isfinite(found.loss) else None,
@@ -184,4 +189,6 @@ def search_proposal(
         "epochs": sur.info.epochs,
         "n_train": len(X),
     }
+    if constraints is not None:
+        stats["constraint_mode"] = constraints.mode
     return found.x, stats

@@ -55,4 +55,5 @@ class Loop(MethodLoop):
             objective=self.objective,
             bounds=self.bounds,
             tune_s=tune_s,
+            constraints=self.constraints(),
         )

@@ -38,9 +38,11 @@ __all__ = [
 ACQUISITIONS: tuple[str, ...] = ("lcb", "thompson", "ei")
 
 
-def member_losses(ensemble, objective, x: torch.Tensor) -> torch.Tensor:
-    """Objective loss of every member's prediction: ``x`` (..., d) physical -> (K, ...)."""
-    return objective.torch(ensemble.forward(x))
+def member_losses(ensemble, objective, x: torch.Tensor, constraints=None) -> torch.Tensor:
+    """Objective loss of every member's prediction: ``x`` (..., d) physical -> (K, ...); with
+    ``constraints`` (:class:`sbo.search.constraints.Constraints`) their value instead."""
+    y = ensemble.forward(x)
+    return objective.torch(y) if constraints is None else constraints.loss(objective, y)
 
 
 def lcb(losses: torch.Tensor, kappa: float) -> torch.Tensor:

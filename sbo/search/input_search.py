@@ -93,6 +93,7 @@ class InputSearch:
         feasibility=None,
         feasibility_weight: float = 1.0,
         recorder: PathRecorder | None = None,
+        constraints=None,
     ) -> SearchResult:
         """Run the search.
 
@@ -116,6 +117,10 @@ class InputSearch:
             (step 0: the Sobol start vectors; then after every step and clamp) with the
             iterates and their loss: the path of every start. It only reads them: the search
             and its result are the same with or without it.
+        constraints : sbo.search.constraints.Constraints, optional
+            Output constraints: the objective of the predictions is replaced by
+            ``constraints.loss`` (penalised objective, or the max-margin value); the bound
+            penalty stays.
         """
         cfg = self.config
         t0 = time.perf_counter()
@@ -133,7 +138,7 @@ class InputSearch:
                 opt.zero_grad(set_to_none=True)
                 x = lo_t + u * w_t
                 # the penalty on u against [0, 1] is the penalty on x normalised by the width
-                loss = objective.torch(surrogate.forward(x), u, unit)
+                loss = _value(objective, surrogate.forward(x), u, unit, constraints)
                 if feasibility is not None:
                     loss = loss + feasibility_weight * feasibility.penalty(x)
                 with torch.no_grad():
@@ -154,7 +159,7 @@ class InputSearch:
         # re-score the (clipped) candidates without the penalty they no longer violate
         with torch.no_grad(), torch_threads(cfg.threads):
             xc = torch.from_numpy(cand)
-            losses = objective.torch(surrogate.forward(xc))
+            losses = _value(objective, surrogate.forward(xc), None, None, constraints)
             if feasibility is not None:
                 losses = losses + feasibility_weight * feasibility.penalty(xc)
             losses = losses.numpy()
@@ -173,3 +178,14 @@ class InputSearch:
         x = None if chosen is None else cand[chosen].copy()
         loss = float("inf") if chosen is None else float(losses[chosen])
         return SearchResult(x, loss, cand, losses, n_dup, time.perf_counter() - t0, order)
+
+
+def _value(objective: Objective, y, u, unit, constraints) -> torch.Tensor:
+    """The searched value: the objective (with the bound penalty when ``u`` is given), or the
+    constraints' value plus that penalty (:mod:`sbo.search.constraints`)."""
+    if constraints is None:
+        return objective.torch(y, u, unit)
+    value = constraints.loss(objective, y)
+    if u is not None:
+        value = value + (objective.torch(y, u, unit) - objective.torch(y))
+    return value

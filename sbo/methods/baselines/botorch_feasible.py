@@ -123,7 +123,14 @@ class BoTorchComposite(BoTorchConstrained):
     name = "botorch-composite"
 
     def __init__(
-        self, d: int, seed: int, *, objective: Objective, mc_samples: int = 128, **options
+        self,
+        d: int,
+        seed: int,
+        *,
+        objective: Objective,
+        mc_samples: int = 128,
+        constraint_indices: tuple[int, ...] = (),
+        **options,
     ) -> None:
         if "outcome" in options:
             raise ValueError("BoTorchComposite models the outputs; outcome does not apply")
@@ -132,6 +139,9 @@ class BoTorchComposite(BoTorchConstrained):
             raise ValueError(f"mc_samples must be >= 1, got {mc_samples}")
         self.objective = objective
         self.mc_samples = int(mc_samples)
+        #: outputs that must be >= 0 (:mod:`sbo.methods.baselines.botorch_constraints`)
+        self.constraint_indices = tuple(int(i) for i in constraint_indices)
+        self.constraint_modes: list[str] = []
 
     def settings(self) -> dict:
         s = super().settings()
@@ -165,6 +175,14 @@ class BoTorchComposite(BoTorchConstrained):
 
         mc_objective = GenericMCObjective(neg_loss)
         sampler = SobolQMCNormalSampler(torch.Size([self.mc_samples]), seed=seed % 2**31)
+        if self.constraint_indices:
+            from sbo.methods.baselines.botorch_constraints import constrained_acquisition
+
+            acq, mode = constrained_acquisition(
+                model, Y, objective, self.constraint_indices, sampler
+            )
+            self.constraint_modes.append(mode)
+            return acq
         return qLogExpectedImprovement(
             model, best_f=neg_loss(Y).max(), sampler=sampler, objective=mc_objective
         )

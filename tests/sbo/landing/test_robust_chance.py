@@ -98,3 +98,50 @@ def test_chance_keys_need_requirements_and_stay_out_of_old_fingerprints():
     plain = RobustConfig().fingerprint_dict()
     assert "requirements" not in plain and "verify_cap" not in plain
     assert RobustConfig(requirements="default").fingerprint_dict()["requirements"] == "default"
+
+
+@pytest.mark.parametrize(
+    "flags, message",
+    [
+        (["--requirements", "default"], "--requirements: applies only with --robust N"),
+        (["--verify-cap", "100"], "--verify-cap: applies only with --robust N"),
+        (["--robust", "4", "--verify-cap", "5000"], "robust.verify_cap applies only with"),
+        (
+            ["--robust", "4", "--requirements", "default", "--verify-min-flights", "0"],
+            "robust.verify_min_flights must be an integer >= 1, got 0",
+        ),
+        (
+            [
+                "--robust",
+                "4",
+                "--requirements",
+                "default",
+                "--verify-min-flights",
+                "500",
+                "--verify-cap",
+                "100",
+            ],
+            "robust.verify_min_flights must be <= verify_cap (100)",
+        ),  # fmt: skip
+        (
+            ["--robust", "4", "--requirements", "default", "--estimator", "t"],
+            "robust.estimator must be one of normal, beta",
+        ),
+        (
+            ["--robust", "4", "--requirements", "/nonexistent.toml"],
+            "requirements file /nonexistent.toml",
+        ),
+        (["--robust", "4", "--requirements", "default", "--verify-candidates", "x"], "integer"),
+    ],
+)
+def test_bad_chance_input_is_one_line_and_exit_2(tmp_path, capsys, flags, message):
+    from sbo.optimize import main
+
+    try:
+        code = main([*flags, "--out", str(tmp_path / "out"), "--quiet"])
+    except SystemExit as exc:  # argparse: a flag that is not an integer
+        code = exc.code
+    assert code == 2
+    err = capsys.readouterr().err.strip()
+    assert message in err and len(err.splitlines()) == 1, err
+    assert not (tmp_path / "out" / "store.sqlite").exists()
