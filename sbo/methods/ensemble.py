@@ -36,6 +36,7 @@ import numpy as np
 import torch
 
 from sbo.evaluators import Task
+from sbo.methods.constrained import loop_constraints
 from sbo.methods.ensemble_options import INITIAL_RULES, EnsembleOptions
 from sbo.methods.loop import MethodLoop
 from sbo.methods.proposal import feasibility_model
@@ -239,7 +240,7 @@ class EnsembleMethod(MethodLoop):
         t_train = time.perf_counter() - t0
         lo_b, width = self.bounds[:, 0], self.bounds[:, 1] - self.bounds[:, 0]
         best = min(ok, key=self.loss)
-        cons = self.constraints()
+        cons = loop_constraints(self)
         best_value = self.loss(best)
         if cons is not None:  # the centre and EI's incumbent by the constrained rank
             best = self.best_record() or best

@@ -34,6 +34,7 @@ from typing import Any
 import numpy as np
 
 from sbo.config import LoopConfig, to_dict
+from sbo.methods.constrained import constrained_best, constraint_extra, constraint_indices
 from sbo.methods.screening import Screen
 from sbo.methods.stopping import (
     REPEATS,
@@ -45,7 +46,6 @@ from sbo.methods.stopping import (
 from sbo.objective import Objective
 from sbo.problems.protocol import Outcome, Problem
 from sbo.result import IterationStats, Point, Result, iteration_stats
-from sbo.search.constraints import Constraints, constraint_indices, feasible, rank_key
 from sbo.search.input_search import sobol
 from sbo.seeds import derive_seed
 from sbo.store.keys import (
@@ -135,8 +135,6 @@ class MethodLoop:
         self._put_meta("config", to_dict(cfg))
         self._put_meta("objective", objective.to_dict())
         self._screen = Screen(self)
-        #: indices of the problem's ``constraint_outputs`` (:mod:`sbo.search.constraints`)
-        self.constraint_idx = constraint_indices(problem)
 
     #: the method this driver runs (``results.json`` "method"; :mod:`sbo.methods` has the others)
     method: str = ""
@@ -212,47 +210,19 @@ class MethodLoop:
     queries_per_iteration: int = 1
 
     def best_record(self, before_iteration: int | None = None) -> EvaluationRecord | None:
-        """Lowest-loss successful record (ties: first key), optionally before an iteration.
-
-        With output constraints, the first by :func:`sbo.search.constraints.rank_key`: the
-        lowest-loss feasible record, else the one with the largest smallest constraint output.
-        """
+        """Lowest-loss successful record (ties: first key), optionally before an iteration;
+        with output constraints the first by their rank (:mod:`sbo.methods.constrained`)."""
+        if constraint_indices(self.problem):
+            return constrained_best(self, before_iteration)
         best, best_loss = None, math.inf
-        best_key: tuple | None = None
         for rec in self.records:
             if before_iteration is not None and rec.key.startswith(self.query_prefix):
                 if rec.iteration >= before_iteration:
                     continue
             loss = self.loss(rec)
-            if self.constraint_idx:
-                key = rank_key(rec.outputs if rec.ok else None, loss, self.constraint_idx)
-                if key[0] < 2 and (best_key is None or key < best_key):
-                    best, best_key = rec, key
-            elif loss < best_loss:
+            if loss < best_loss:
                 best, best_loss = rec, loss
         return best
-
-    def constraints(self) -> Constraints | None:
-        """The problem's output constraints in the mode of the records told so far (None: the
-        problem declares none)."""
-        if not self.constraint_idx:
-            return None
-        return Constraints.of(self.constraint_idx, (r.outputs for r in self.records if r.ok))
-
-    def constraint_summary(self) -> dict[str, Any] | None:
-        """``results.json`` ``extra.constraints``: the outputs, the mode now, the feasible
-        records and each iteration's search mode."""
-        c = self.constraints()
-        if c is None:
-            return None
-        names = [self.problem.output_names[i] for i in c.indices]
-        modes = []
-        for rec in self.simulated():  # every query's search mode, in key order
-            if rec.key.startswith(self.query_prefix):
-                stats = self._get_meta(f"proposal/{rec.key}") or {}
-                modes.append(stats.get("constraint_mode"))
-        n_ok = sum(1 for r in self.simulated() if r.ok and feasible(r.outputs, c.indices))
-        return {"outputs": names, "mode": c.mode, "n_feasible": n_ok, "modes": modes}
 
     def _best_loss(self, before_iteration: int | None = None) -> float:
         rec = self.best_record(before_iteration)
@@ -422,15 +392,9 @@ class MethodLoop:
             hyper=dict(hyper),
             targets=dict(zip(self.problem.output_names, self.objective.targets, strict=True)),
             method=self.method_info(),
-            extra=self._extra(init),
+            extra={
+                "failure_policy": self.config.failure_policy,
+                "initial_best_loss": init if math.isfinite(init) else None,
+                **constraint_extra(self),
+            },
         )
-
-    def _extra(self, init: float) -> dict[str, Any]:
-        extra = {
-            "failure_policy": self.config.failure_policy,
-            "initial_best_loss": init if math.isfinite(init) else None,
-        }
-        summary = self.constraint_summary()
-        if summary is not None:
-            extra["constraints"] = summary
-        return extra

@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from sbo.methods.constrained import loop_constraints
 from sbo.methods.loop import MethodLoop
 from sbo.methods.proposal import search_proposal, training_data, tuned_hyper
 
@@ -55,5 +56,5 @@ class Loop(MethodLoop):
             objective=self.objective,
             bounds=self.bounds,
             tune_s=tune_s,
-            constraints=self.constraints(),
+            constraints=loop_constraints(self),
         )
