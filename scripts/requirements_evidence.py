@@ -32,8 +32,13 @@ from pathlib import Path
 from typing import Any
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "scripts"))
+
+from docblocks import block_of, markers, replace_block  # noqa: E402,F401  (re-exported)
+
 PARTS = ROOT / "docs" / "results" / "requirements"
-#: Design name -> ``--iloads`` argument (relative to the repository) and its description.
+#: Design name -> ``--iloads`` argument (relative to the repository; ``schedule:<path>`` flies
+#: an i-load schedule with ``--schedule``) and its description.
 DESIGNS: dict[str, tuple[str, str]] = {
     "nominal": ("nominal", "nominal i-loads"),
     "still-air": ("docs/results/designs/still-air.toml", "still-air optimum"),
@@ -54,11 +59,6 @@ PACKAGES = ("jsbsim", "casadi", "numpy", "scipy", "torch", "matplotlib")
 BLOCK = "requirements-evidence"
 HEADLINE = "requirements-evidence-headline"
 QUICK = {"min_flights": 40, "n": 80, "batch_flights": 20}
-
-
-def markers(name: str) -> tuple[str, str]:
-    """The lines that open and close a generated block."""
-    return f"<!-- BEGIN GENERATED: {name} -->", f"<!-- END GENERATED: {name} -->"
 
 
 def _csv(text: str, allowed: Any) -> list[str] | None:
@@ -83,11 +83,19 @@ def case_command(
     day_file = DAY_SETS[s.get("day_set", "limits")]
     days = [] if day_file is None else ["--dispersions", day_file]
     return [
-        "-m", "twin.montecarlo", *days, "--iloads", DESIGNS[design][0], "--turbulence", turbulence,
+        "-m", "twin.montecarlo", *days, *_design_flags(design), "--turbulence", turbulence,
         "--until-decided", "--min-flights", str(s["min_flights"]), "--n", str(s["n"]),
         "--batch-flights", str(s["batch_flights"]), "--workers", str(workers),
         "--seed", str(s["seed"]), "--out", str(out), "--quiet",
     ]  # fmt: skip
+
+
+def _design_flags(design: str) -> list[str]:
+    """``--iloads ARG`` or, for a ``schedule:<path>`` design, ``--schedule PATH``."""
+    arg = DESIGNS[design][0]
+    if arg.startswith("schedule:"):
+        return ["--schedule", arg.removeprefix("schedule:")]
+    return ["--iloads", arg]
 
 
 def _packages() -> dict[str, str | None]:
@@ -98,7 +106,8 @@ def _packages() -> dict[str, str | None]:
 
 def _compact_rows(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
     keep = ("name", "quantity", "unit", "bound", "level", "status", "n", "k", "p_hat", "upper",
-            "margin", "margin_lo", "margin_hi", "more_flights", "note")  # fmt: skip
+            "margin", "margin_lo", "margin_hi", "margin_landed", "more_flights",
+            "note")  # fmt: skip
     return [{k: r.get(k) for k in keep} for r in rows]
 
 
@@ -124,6 +133,7 @@ def make_part(
         "description": DESIGNS[design][1],
         "iloads_arg": DESIGNS[design][0],
         "iloads": summary["iloads"],
+        **({"schedule": summary["schedule"]} if summary.get("schedule") else {}),
         "turbulence": turbulence,
         "day_set": settings.get("day_set", "limits"),
         "settings": settings,
@@ -154,12 +164,15 @@ def _up_to_date(part_path: Path, design: str, settings: dict, version: str) -> b
     except (OSError, ValueError):
         return False
     arg = DESIGNS[design][0]
-    iloads = load_iloads_arg(arg if arg == "nominal" else str(ROOT / arg)).to_dict()
-    return (
-        part.get("settings") == settings
-        and part.get("simulation_version") == version
-        and part.get("iloads") == iloads
-    )
+    if arg.startswith("schedule:"):
+        from sbo.landing.schedule import ILoadSchedule
+
+        flown = ILoadSchedule.from_file(ROOT / arg.removeprefix("schedule:")).to_dict()
+        same = part.get("schedule") == json.loads(json.dumps(flown))
+    else:
+        iloads = load_iloads_arg(arg if arg == "nominal" else str(ROOT / arg)).to_dict()
+        same = part.get("iloads") == iloads
+    return part.get("settings") == settings and part.get("simulation_version") == version and same
 
 
 def fly_case(
@@ -234,16 +247,18 @@ def _case_markdown(part: dict, version: str) -> str:
         f"looks; {'decided' if looks['decided'] else 'cap reached, undecided'}).",
         "",
         "| requirement | bound | level | verdict | k/N | P(violate) upper bound | "
-        "margin at level (CI) |",
-        "|---|---|---:|---|---:|---:|---:|",
+        "margin at level (CI) | landed margin |",
+        "|---|---|---:|---|---:|---:|---:|---:|",
     ]
     for r in part["rows"]:
         if r["status"] == "not evaluated":
-            stats = ["–", "–", "–"]
+            stats = ["–", "–", "–", "–"]
         else:
             unit = "" if r["unit"] in ("", "-") else f" {r['unit']}"
             m = margin_text(r).replace(" (", f"{unit} (", 1)
-            stats = [f"{r['k']}/{r['n']}", f"{100 * r['upper']:.3g} %", m]
+            landed = r.get("margin_landed")
+            landed_text = "–" if landed is None else f"{landed:.3g}{unit}"
+            stats = [f"{r['k']}/{r['n']}", f"{100 * r['upper']:.3g} %", m, landed_text]
         cells = [r["name"], r["bound"], f"{100 * r['level']:g} %", r["status"], *stats]
         lines.append("| " + " | ".join(cells) + " |")
     lines += ["", class_matrix_markdown(part["verdict_by_class"]).rstrip("\n"), ""]
@@ -299,22 +314,6 @@ def render_blocks(
     readme = [table, "", f"Each case: `{parts[0]['command']}` (design and turbulence varied); "
               f"all of them: {how}. Per requirement and day class: docs/requirements.md."]  # fmt: skip
     return "\n".join(docs), "\n".join(readme) + "\n"
-
-
-def replace_block(text: str, name: str, body: str) -> str:
-    """``text`` with the lines between the markers of block ``name`` replaced by ``body``."""
-    begin, end = markers(name)
-    if text.count(begin) != 1 or text.count(end) != 1 or text.index(begin) > text.index(end):
-        raise ValueError(f"block {name!r}: need one {begin!r} line before one {end!r} line")
-    head, rest = text.split(begin, 1)
-    _, tail = rest.split(end, 1)
-    return f"{head}{begin}\n{body.rstrip()}\n{end}{tail}"
-
-
-def block_of(text: str, name: str) -> str:
-    """The text between the markers of block ``name`` (without the marker lines)."""
-    begin, end = markers(name)
-    return text.split(begin, 1)[1].split(end, 1)[0].strip("\n")
 
 
 def render(parts_dir: Path, docs: Path, readme: Path) -> None:

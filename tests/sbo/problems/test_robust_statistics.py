@@ -327,10 +327,11 @@ def test_the_turbulence_levels_are_the_twins():
 
 
 def test_robust_config_serialises_as_before():
-    """``to_dict`` goes into fingerprints and results.json: its bytes must not change."""
+    """``fingerprint_dict`` goes into store fingerprints: without requirements its bytes must
+    not change (the chance and verification keys stay out)."""
     import json
 
-    text = json.dumps(RobustConfig(n=3).to_dict(), sort_keys=False)
+    text = json.dumps(RobustConfig(n=3).fingerprint_dict(), sort_keys=False)
     assert text == (
         '{"n": 3, "seed": 0, "statistic": "cvar", "beta": 0.9, "k": 2.0, "failure_loss": 10.0, '
         '"surrogate": "loss", "turbulence": "moderate", "dispersions": {}}'
