@@ -7,6 +7,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from sbo.config import ConfigError
 from sbo.landing.dispersed import record_outputs
@@ -132,6 +134,21 @@ def test_chance_keys_need_requirements_and_stay_out_of_old_fingerprints():
             "requirements file /nonexistent.toml",
         ),
         (["--robust", "4", "--requirements", "default", "--verify-candidates", "x"], "integer"),
+        (["--estimator", "beta"], "--estimator: applies only with --robust N"),
+        (["--verify-candidates", "2"], "--verify-candidates: applies only with --robust N"),
+        (["--verify-min-flights", "9"], "--verify-min-flights: applies only with --robust N"),
+        (
+            ["--robust", "4", "--estimator", "beta"],
+            "robust.estimator applies only with robust.requirements (--requirements)",
+        ),
+        (
+            ["--robust", "4", "--requirements", "default", "--verify-candidates", "0"],
+            "robust.verify_candidates must be an integer >= 1, got 0",
+        ),
+        (
+            ["--robust", "4", "--requirements", "default", "--verify-cap", "-3"],
+            "robust.verify_cap must be an integer >= 1, got -3",
+        ),
     ],
 )
 def test_bad_chance_input_is_one_line_and_exit_2(tmp_path, capsys, flags, message):
@@ -145,3 +162,43 @@ def test_bad_chance_input_is_one_line_and_exit_2(tmp_path, capsys, flags, messag
     err = capsys.readouterr().err.strip()
     assert message in err and len(err.splitlines()) == 1, err
     assert not (tmp_path / "out" / "store.sqlite").exists()
+
+
+@pytest.mark.parametrize(
+    "table, message",
+    [
+        ("verify_confidence = 1.5", "robust.verify_confidence must be in (0, 1), got 1.5"),
+        ("verify_batch = 0", "robust.verify_batch must be an integer >= 1, got 0"),
+        ("requirements = 3", "robust.requirements must be 'default' or a requirements TOML"),
+        ('requirements = "BAD"', "sink_rate"),
+    ],
+)
+def test_bad_chance_config_is_one_line_and_exit_2(tmp_path, capsys, table, message):
+    from sbo.optimize import main
+
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[requirements.sink_rate]\nlevel = 2.0\n")
+    cfg = tmp_path / "run.toml"
+    cfg.write_text("[robust]\nn = 4\n" + table.replace("BAD", str(bad)) + "\n")
+    code = main(["--config", str(cfg), "--out", str(tmp_path / "out"), "--quiet"])
+    assert code == 2
+    err = capsys.readouterr().err.strip()
+    assert message in err and len(err.splitlines()) == 1, err
+    assert not (tmp_path / "out" / "store.sqlite").exists()
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    key=st.sampled_from(["verify_candidates", "verify_min_flights", "verify_cap", "verify_batch"]),
+    v=st.integers(max_value=0),
+)
+def test_verify_counts_below_one_are_refused_by_name(key, v):
+    with pytest.raises(ConfigError, match=rf"robust\.{key} must be an integer >= 1, got {v}"):
+        RobustConfig(requirements="default", **{key: v})
+
+
+@settings(max_examples=25, deadline=None)
+@given(lo=st.integers(1, 20_000), extra=st.integers(0, 20_000))
+def test_verify_looks_within_the_cap_are_taken(lo, extra):
+    cfg = RobustConfig(requirements="default", verify_min_flights=lo, verify_cap=lo + extra)
+    assert (cfg.verify_min_flights, cfg.verify_cap) == (lo, lo + extra)
