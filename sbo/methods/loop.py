@@ -34,6 +34,7 @@ from typing import Any
 import numpy as np
 
 from sbo.config import LoopConfig, to_dict
+from sbo.methods.constrained import constrained_best, constraint_extra, constraint_indices
 from sbo.methods.screening import Screen
 from sbo.methods.stopping import (
     REPEATS,
@@ -209,7 +210,10 @@ class MethodLoop:
     queries_per_iteration: int = 1
 
     def best_record(self, before_iteration: int | None = None) -> EvaluationRecord | None:
-        """Lowest-loss successful record (ties: first key), optionally before an iteration."""
+        """Lowest-loss successful record (ties: first key), optionally before an iteration;
+        with output constraints the first by their rank (:mod:`sbo.methods.constrained`)."""
+        if constraint_indices(self.problem):
+            return constrained_best(self, before_iteration)
         best, best_loss = None, math.inf
         for rec in self.records:
             if before_iteration is not None and rec.key.startswith(self.query_prefix):
@@ -391,5 +395,6 @@ class MethodLoop:
             extra={
                 "failure_policy": self.config.failure_policy,
                 "initial_best_loss": init if math.isfinite(init) else None,
+                **constraint_extra(self),
             },
         )

@@ -129,12 +129,22 @@ class BoTorchComposite(BoTorchConstrained):
     name = "botorch-composite"
 
     def __init__(
-        self, d: int, seed: int, *, objective: Objective, mc_samples: int = 128, **options
+        self,
+        d: int,
+        seed: int,
+        *,
+        objective: Objective,
+        mc_samples: int = 128,
+        constraint_indices: tuple[int, ...] = (),
+        **options,
     ) -> None:
         if "outcome" in options:
             raise ValueError("BoTorchComposite models the outputs; outcome does not apply")
         super().__init__(d, seed, mc_samples=mc_samples, **options)
         self.objective = objective
+        #: outputs that must be >= 0 (:mod:`sbo.methods.baselines.botorch_constraints`)
+        self.constraint_indices = tuple(int(i) for i in constraint_indices)
+        self.constraint_modes: list[str] = []
 
     def settings(self) -> dict:
         s = super().settings()
@@ -170,6 +180,14 @@ class BoTorchComposite(BoTorchConstrained):
 
         mc_objective = GenericMCObjective(neg_loss)
         sampler = SobolQMCNormalSampler(torch.Size([self.mc_samples]), seed=seed % 2**31)
+        if self.constraint_indices:
+            from sbo.methods.baselines.botorch_constraints import constrained_acquisition
+
+            acq, mode = constrained_acquisition(
+                model, Y, objective, self.constraint_indices, sampler
+            )
+            self.constraint_modes.append(mode)
+            return acq
         if self.acquisition == "qlognei":
             return qLogNoisyExpectedImprovement(
                 model, X_baseline=X, sampler=sampler, objective=mc_objective, prune_baseline=True
