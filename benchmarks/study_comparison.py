@@ -314,6 +314,9 @@ def parse_seed_list(text: str) -> list[int]:
 
 def main(argv: list[str] | None = None) -> dict:
     from sbo.evaluators import make_evaluator
+    from sbo.numerics import pin_kernels
+
+    pin_kernels()  # before any torch computation: the same kernels on every machine
 
     args = parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)

@@ -19,6 +19,7 @@ from typing import Any
 from cli_common import error_line, fail
 from sbo.config import ConfigError
 from sbo.landing.optimize_cli import ObjectiveSettings, RunPlan, parse
+from sbo.numerics import pin_kernels
 from sbo.objective import Objective
 from sbo.provenance import environment
 
@@ -185,6 +186,7 @@ def _live_report(plan: RunPlan, problem: Any, loop_cfg: Any) -> Any:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point; returns the exit code."""
     prog = "sbo.optimize"
+    pin_kernels()  # before any torch computation: the same kernels on every machine
     try:
         plan = parse(argv)
         problem = build_problem(plan)

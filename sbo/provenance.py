@@ -44,9 +44,15 @@ def package_versions(names: Iterable[str] = PACKAGES) -> dict[str, str | None]:
 
 
 def environment() -> dict[str, Any]:
-    """``{"python", "platform", "packages"}`` of this process (JSON-ready)."""
+    """``{"python", "platform", "packages", "kernels"}`` of this process (JSON-ready).
+
+    ``kernels`` is :func:`sbo.numerics.kernel_state`: the torch vector ISA and MKL branch.
+    """
+    from sbo.numerics import kernel_state
+
     return {
         "python": platform.python_version(),
         "platform": platform.platform(),
         "packages": package_versions(),
+        "kernels": kernel_state(),
     }

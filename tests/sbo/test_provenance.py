@@ -15,7 +15,7 @@ def test_installed_packages_have_their_version_and_missing_ones_none():
 
 def test_environment_names_python_and_every_package():
     env = environment()
-    assert set(env) == {"python", "platform", "packages"}
+    assert set(env) == {"python", "platform", "packages", "kernels"}
     assert tuple(env["packages"]) == PACKAGES
     assert {"torch", "botorch", "gpytorch", "HEBO"} <= set(env["packages"])
 
