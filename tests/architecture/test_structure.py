@@ -35,7 +35,7 @@ APPLICATION = ("sbo.landing", "sbo.optimize", "sbo.montecarlo")
 #: The engine's stages in import order: a module of one stage imports only from its own stage
 #: or an earlier one. ``sbo`` itself (lazy public names) stands above them all.
 ENGINE_STAGES: tuple[tuple[str, ...], ...] = (
-    ("sbo.config", "sbo.objective", "sbo.seeds", "sbo.provenance"),
+    ("sbo.config", "sbo.objective", "sbo.seeds", "sbo.provenance", "sbo.numerics"),
     ("sbo.problems",),
     ("sbo.store",),
     ("sbo.result",),
