@@ -8,6 +8,8 @@
   ``--landing`` measures the real landing problem (ALIP + twin) instead.
 
 Usage: ``python benchmarks/bench_sbo.py [--reps 5] [--delay 0.1] [--tasks 40] [--landing] [--no-tuned]``
+(portable kernels as in ``sbo.optimize``; ``SBO_KERNELS=native`` in front: the CPU's own, to
+measure their cost side by side, docs/determinism.md)
 """
 
 from __future__ import annotations
@@ -79,9 +81,14 @@ def main() -> None:
     )
     args = ap.parse_args()
 
+    from sbo.numerics import kernel_state, pin_kernels
+
+    pin_kernels()  # the product's kernels; SBO_KERNELS=native measures the CPU's own
     import torch
 
     print(f"# bench_sbo  (torch {torch.__version__}, intra-op threads in fit/search: 1)")
+    torch.zeros(1).add_(1)  # dispatch once, so the state below is the effective one
+    print(f"kernels: {kernel_state()}")
     print("\n## per-iteration overhead (13 inputs, 3 outputs; median of", args.reps, "runs)\n")
     print("CPU s = process CPU time of train + search: the wall time on an otherwise idle core.")
     print(f"Load average at start: {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores.\n")
