@@ -49,11 +49,12 @@ print(json.dumps({"digest": digest, "best": repr(res.best.loss), "key": res.best
 """
 
 
-def _avx512() -> bool:
+def _cpu_flags() -> set[str]:
     try:
-        return "avx512f" in Path("/proc/cpuinfo").read_text()
+        text = Path("/proc/cpuinfo").read_text()
     except OSError:
-        return False
+        return set()
+    return {f for line in text.splitlines() if line.startswith("flags") for f in line.split()}
 
 
 def _run(tmp_path: Path, env: dict[str, str], workers: int = 1) -> dict:
@@ -71,8 +72,9 @@ def _run(tmp_path: Path, env: dict[str, str], workers: int = 1) -> dict:
     return json.loads(proc.stdout.strip().splitlines()[-1])
 
 
+@pytest.mark.skipif("avx2" not in _cpu_flags(), reason="the portable kernels need an AVX2 CPU")
 def test_runs_are_identical_across_isa_thread_counts_and_workers(tmp_path):
-    native_isa = "avx512" if _avx512() else "avx2"
+    native_isa = "avx512" if "avx512f" in _cpu_flags() else "avx2"
     a = _run(tmp_path, {"OMP_NUM_THREADS": "1", "ATEN_CPU_CAPABILITY": native_isa})
     b = _run(
         tmp_path,

@@ -57,6 +57,7 @@ def test_writes_results_report_plots(tmp_path, capsys):
     env = res["environment"]  # provenance: the code and the numerical stack that computed it
     assert env["packages"]["torch"].startswith("2.13.0") and env["packages"]["numpy"]
     assert {"commit", "clean", "simulation_version", "python"} <= set(env)
+    assert env["kernels"]["kernels"] == "portable" and env["kernels"]["mkl_cbwr"] == "COMPATIBLE"
     assert res["n_initial"] == 16 and res["best"]["loss"] <= res["nominal"]["loss"]
     report = (out / "report.md").read_text()
     assert "| target |" in report and "| nominal |" in report and "| optimised |" in report
