@@ -32,11 +32,11 @@ from sbo.landing.standin import get_problem
 from sbo.methods.surrogate import Loop
 
 problem = get_problem("landing-like")
-cfg = LoopConfig(n_initial=24, max_iterations=2, seed=5)
+cfg = LoopConfig(n_initial=16, max_iterations=2, seed=5)
 cfg = dataclasses.replace(
     cfg,
     tuning=dataclasses.replace(cfg.tuning, n_trials=2),
-    train=dataclasses.replace(cfg.train, max_epochs=60),
+    train=dataclasses.replace(cfg.train, max_epochs=40),
     search=dataclasses.replace(cfg.search, starts=8, steps=40),
 )
 workers = int(sys.argv[1])
