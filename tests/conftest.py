@@ -12,6 +12,12 @@ from pathlib import Path
 
 import pytest
 
+from sbo.numerics import pin_kernels
+
+# the product's kernels, as sbo.optimize pins them, before the session's first torch computation:
+# a run made in this process then equals the same run made by the command in a subprocess
+pin_kernels()
+
 ROOT = Path(__file__).resolve().parents[1]
 DASK_CLI = str(Path(sys.executable).with_name("dask"))
 
