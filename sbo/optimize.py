@@ -19,6 +19,7 @@ from typing import Any
 from cli_common import error_line, fail
 from sbo.config import ConfigError
 from sbo.landing.optimize_cli import ObjectiveSettings, RunPlan, parse
+from sbo.numerics import pin_kernels
 from sbo.objective import Objective
 from sbo.provenance import environment
 
@@ -220,6 +221,7 @@ def _verified(plan: RunPlan, problem: Any, loop: Any, result: Any, evaluator: An
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point; returns the exit code."""
     prog = "sbo.optimize"
+    pin_kernels()  # before any torch computation: the same kernels on every machine
     try:
         plan = parse(argv)
         problem = build_problem(plan)
