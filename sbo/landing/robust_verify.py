@@ -6,7 +6,8 @@ robust loss; else by the largest smallest margin) are each flown through the Mon
 until-decided looks (:func:`sbo.landing.montecarlo.decide.fly_until_decided` over
 :func:`sbo.landing.montecarlo.run.run_montecarlo`: the first look at ``verify_min_flights``,
 batches of ``verify_batch``, at most ``verify_cap`` flights, Bonferroni over the looks at
-``verify_confidence``) on **fresh draws**: the dispersion set of the design, seed
+``verify_confidence``; a candidate stops at the first look where a requirement is violated,
+since no further flight can make it demonstrated) on **fresh draws**: the dispersion set of the design, seed
 :func:`verification_seed` (derived from ``robust.seed`` for verification only; the search flies
 draws ``0 .. N - 1`` of ``robust.seed`` and never this seed). Each candidate's flights are
 stored as the Monte Carlo stores them (keys ``mc/<index>``), in the run
@@ -284,6 +285,7 @@ def monte_carlo_fly(
                     cfg.verify_batch,
                     cfg.verify_confidence,
                     cfg.verify_min_flights,
+                    stop_on_violation=True,
                 )
         finally:
             store.close()

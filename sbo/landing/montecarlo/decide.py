@@ -162,6 +162,7 @@ def fly_until_decided(
     batch: int,
     confidence: float,
     min_flights: int | None = None,
+    stop_on_violation: bool = False,
 ) -> tuple[list[Flight], Looks]:
     """Fly looks of ``batch`` flights until decided or ``config.n``; return the flights judged.
 
@@ -179,6 +180,10 @@ def fly_until_decided(
     min_flights : int, optional
         Flights of the first look (>= 1; default ``batch``), so that no verdict is taken on
         fewer flights (``--min-flights``).
+    stop_on_violation : bool
+        Also stop at the first look where a requirement is violated (the overall verdict is then
+        ``violated`` whatever more flights show: each look's decisions hold at the per-look
+        confidence). The verification of candidate designs needs only that verdict.
     """
     cap = config.n
     sizes = look_sizes(cap, batch, min_flights)
@@ -187,8 +192,9 @@ def fly_until_decided(
     flights: list[Flight] = []
     for look, n_look in enumerate(sizes, start=1):
         flights = fly(replace(config, n=n_look))  # the stored flights of index < n_look
-        done = decided(judge(requirements, flights, per_look, config.seed, n_boot=0))
-        if done or n_look >= cap:
+        verdict = judge(requirements, flights, per_look, config.seed, n_boot=0)
+        done = decided(verdict)
+        if done or n_look >= cap or (stop_on_violation and verdict.status == "violated"):
             return flights, Looks(
                 True, cap, batch, len(sizes), look, n_look, confidence, per_look, done, first
             )

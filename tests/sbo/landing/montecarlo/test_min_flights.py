@@ -80,6 +80,27 @@ def test_until_undecided_looks_go_on_by_batches_after_the_first():
     assert asked == [15, 25, 35, 45, 47] and not looks.decided  # 3 sigma needs > 2,218
 
 
+def test_stop_on_violation_ends_at_the_first_look_with_a_violated_requirement():
+    """Every flight lands at 200 KEAS (touchdown speed violated at once) and otherwise clean
+    (the sink rate and tail scrape undecided below 2,218 flights): the plain rule flies to the
+    cap, the verification's rule stops at the first look with the overall verdict violated."""
+    fast = {**CLEAN, "keas": 200.0}
+    asked: dict[bool, list[int]] = {False: [], True: []}
+
+    for stop in (False, True):
+
+        def fly(config, stop=stop):
+            asked[stop].append(config.n)
+            return [Flight(i, "ok", "", fast, {"weight_lb": 2e5}) for i in range(config.n)]
+
+        flights, looks = fly_until_decided(
+            MonteCarloConfig(iloads=None, n=60), fly, REQS, 10, 0.95, 20, stop_on_violation=stop
+        )
+        assert not looks.decided  # the sink rate is undecided either way
+    assert asked[False] == [20, 30, 40, 50, 60]
+    assert asked[True] == [20] and len(flights) == 20
+
+
 @pytest.mark.parametrize(
     "args, message",
     [
