@@ -8,7 +8,7 @@ design, keys ``nominal``/``initial/*``) is simulated once and every method conti
 under its own keys (``iter/*`` for the surrogate, ``baseline/<method>/*``), with the goal,
 no-improvement and repeat stops off so that every method gets the whole budget.
 
-Protocols (issue 10):
+Protocols (issue 10; a candidate the problem's screen rejects is no query):
 
 * ``paper``: the shared design of ``--paper-initial`` (400) points + the nominal, then
   ``--paper-budget`` (30) queries; levels are counted in queries after the design.
@@ -29,19 +29,21 @@ Writes ``--json`` (default docs/results/comparison.json)::
         "curve_mean", "curve_std", "settings"}}}, "scratch": {...}},
      "problems": {problem: {"paper": {...}, "scratch": {...}}},   # every problem studied
      "per_seed": {problem: {protocol: [{"seed", "n_initial_data", "methods": {name: {"curve",
-        "n_failed", "wall_s", "overhead_s_per_query", "settings"}}}]}},
+        "n_failed", "n_screened", "wall_s", "overhead_s_per_query", "settings"}}}]}},
+     "problem_sets": {problem: {seed: "tuning" | "evaluation" | "undeclared"}},
      "git": {"commit", "clean", "dirty"}, "simulation_version", "command", "date_utc"}
 
-Studies of disjoint seeds (``--seed-list``, e.g. two processes or two sessions) are combined by
-``benchmarks/merge_comparison.py`` from their ``per_seed`` blocks.
-
-``protocols`` holds the first ``--problems`` entry (the landing problem in the full study).
-Medians count a seed that missed a level as budget + 1 (then the median is a lower bound,
-reported as ``">N"``). Smoke run (analytic problems, 2 seeds, tiny budgets)::
+Studies of disjoint seeds (``--seed-list``, e.g. two processes) are combined by
+``benchmarks/merge_comparison.py`` from their ``per_seed`` blocks. A (problem, seed) of the
+tuning set (``benchmarks/problem_sets.py``: where defaults were chosen) is refused (exit 2)
+unless ``--allow-tuning-set``. ``protocols`` holds the first ``--problems`` entry (the landing
+problem in the full study). Medians count a seed that missed a level as budget + 1 (then the
+median is a lower bound, reported as ``">N"``). Smoke run (analytic problems, tiny budgets)::
 
     python benchmarks/study_comparison.py --problems landing-like-failing,ackley10 --seeds 2 \\
         --paper-initial 40 --paper-budget 4 --scratch-budget 8 --trials 2 --starts 16 \\
-        --steps 60 --fast-acq --json runs/study_smoke/comparison.json --out runs/study_smoke
+        --steps 60 --fast-acq --allow-tuning-set --out runs/study_smoke \\
+        --json runs/study_smoke/comparison.json
 """
 
 from __future__ import annotations
@@ -59,11 +61,12 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from curves import best_so_far, queries_to_reach  # noqa: E402
+from problem_sets import membership, tuning_refusal  # noqa: E402
 from testfunctions import STUDY_PROBLEMS  # noqa: E402
 
 from sbo.config import LoopConfig, SearchConfig, StopConfig, TuningConfig  # noqa: E402
 from sbo.methods import METHODS, make_method  # noqa: E402
-from sbo.store.keys import NOMINAL, initial_index  # noqa: E402
+from sbo.store.keys import NOMINAL, initial_index, is_screen_key  # noqa: E402
 from sbo.store.store import Store, fingerprint_of  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -75,6 +78,7 @@ VARIANTS: dict[str, tuple[str, dict[str, Any]]] = {
 DEFAULT_METHODS = [m for m in METHODS if m != "botorch-exclude"] + ["ensemble-q4"]
 LANDING_LEVELS = (0.3, 0.15, 0.1, 0.05)
 FAST_ACQ = {"num_restarts": 2, "raw_samples": 64, "maxiter": 30}
+PROTOCOLS = ("paper", "scratch")
 
 
 def build_problem(name: str) -> Any:
@@ -134,10 +138,10 @@ def split_records(records: list, n_initial: int) -> tuple[list, list]:
 
     The shared design is the nominal and the first ``n_initial`` design points; the queries are
     a grown design's extra points (the adaptive rule's: they use query budget) and then the
-    method's own queries.
+    method's own queries. Screened-out candidates (no simulation) are neither.
     """
     init, extra, queries = [], [], []
-    for r in records:
+    for r in (r for r in records if not is_screen_key(r.key)):
         j = initial_index(r.key)
         if r.key == NOMINAL or (j is not None and j < n_initial):
             init.append(r)
@@ -182,6 +186,7 @@ def run_seed(problem, pname, protocol, n_initial, budget, seed, args, evaluator,
             out["methods"][name] = {
                 "curve": curve.tolist(),
                 "n_failed": sum(not r.ok for r in queries),
+                "n_screened": sum(is_screen_key(r.key) for r in method.records),
                 "wall_s": walls[name],
                 "overhead_s_per_query": max(walls[name] - sim_s, 0.0) / max(len(queries), 1),
                 "settings": res.method,
@@ -276,6 +281,7 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     a("--steps", type=int, default=None)
     a("--workers", type=int, default=2)
     a("--fast-acq", action="store_true", help="small BoTorch acquisition optimisation (smoke)")
+    a("--allow-tuning-set", action="store_true", help="run (problem, seed)s of the tuning set")
     a("--option", action="append", default=[], help="METHOD:KEY=JSON, e.g. cmaes:sigma0=0.1")
     a("--out", default=str(ROOT / "runs" / "study"), help="store directory")
     a("--json", default=str(ROOT / "docs" / "results" / "comparison.json"))
@@ -283,9 +289,7 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     args.problems = [s for s in args.problems.split(",") if s]
     args.protocols = [s for s in args.protocols.split(",") if s]
     args.methods = [s for s in args.methods.split(",") if s]
-    bad = sorted(set(args.methods) - set(known)) + sorted(
-        set(args.protocols) - {"paper", "scratch"}
-    )
+    bad = sorted(set(args.methods) - set(known)) + sorted(set(args.protocols) - set(PROTOCOLS))
     if bad:
         p.error(f"unknown method/protocol {bad}")
     hebos = [m for m in args.methods if m.startswith("hebo")]
@@ -295,6 +299,13 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
         if not hebo_available():
             print(f"study: HEBO not installed, {', '.join(hebos)} left out", file=sys.stderr)
             args.methods = [m for m in args.methods if m not in hebos]
+    analytic = args.seeds if args.analytic_seeds is None else args.analytic_seeds
+    args.runs = {  # problem -> its seeds; benchmarks/problem_sets.py declares which set each is
+        p: args.seed_list or list(range(args.seeds if p == "landing" else analytic))
+        for p in args.problems
+    }
+    if (msg := tuning_refusal(args.runs)) and not args.allow_tuning_set:
+        p.exit(2, f"study: {msg}\n")
     args.out = Path(args.out)
     return args
 
@@ -332,11 +343,7 @@ def main(argv: list[str] | None = None) -> dict:
                 from sbo.landing import simulation_version
 
                 sim_version = simulation_version()
-            d = len(problem.input_names)
-            seeds = args.seeds if pname == "landing" or args.analytic_seeds is None else (
-                args.analytic_seeds
-            )  # fmt: skip
-            seed_list = args.seed_list if args.seed_list is not None else list(range(seeds))
+            d, seed_list = len(problem.input_names), args.runs[pname]
             by_problem[pname], raw[pname] = {}, {}
             for protocol in args.protocols:
                 n_init, budget = (
@@ -356,6 +363,7 @@ def main(argv: list[str] | None = None) -> dict:
         "protocols": by_problem[first],
         "problems": by_problem,
         "per_seed": raw,
+        "problem_sets": membership(args.runs),  # each (problem, seed): tuning/evaluation/undeclared
         "git": git0,
         "git_end": git_state(),
         "simulation_version": sim_version,

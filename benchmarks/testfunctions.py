@@ -1,10 +1,12 @@
 """Standard black-box test functions from the BO literature, for the method comparison study.
 
-The project never tuned anything on these (unlike ``landing-like``): Ackley, Styblinski-Tang and
-Levy in 10 dimensions, with the usual domains (Surjanovic & Bingham, "Virtual Library of
+Ackley, Styblinski-Tang and Levy in 10 dimensions, with the usual domains (Surjanovic & Bingham, "Virtual Library of
 Simulation Experiments"; the BoTorch test-function suite). Each has one output ``y``; the
 objective is ``|y - f*|`` (the gap to the known global minimum ``f*``), so a loss level is a gap.
-``levels`` are the gaps the study reports simulations-to-level for. Benchmark code, not the
+``levels`` are the gaps the study reports simulations-to-level for. Some of their seeds chose
+defaults (the ensemble's on Ackley-10 and Styblinski-Tang-10): ``benchmarks/problem_sets.py``
+declares which seeds are tuning and which evaluation seeds. :data:`STUDY_PROBLEMS` also holds
+the 13-D ``ripple13-infeasible`` (``benchmarks/ripple13.py``). Benchmark code, not the
 product's: ``benchmarks/study_comparison.py`` imports it as ``from testfunctions import ...``.
 """
 
@@ -13,6 +15,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from ripple13 import Ripple13Infeasible
 
 from sbo.problems.analytic import AnalyticProblem
 
@@ -86,4 +89,4 @@ class Levy10(_Literature):
         return np.array([s])
 
 
-STUDY_PROBLEMS = {p.name: p for p in (Ackley10, StyblinskiTang10, Levy10)}
+STUDY_PROBLEMS = {p.name: p for p in (Ackley10, StyblinskiTang10, Levy10, Ripple13Infeasible)}
