@@ -292,6 +292,13 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     bad = sorted(set(args.methods) - set(known)) + sorted(set(args.protocols) - set(PROTOCOLS))
     if bad:
         p.error(f"unknown method/protocol {bad}")
+    analytic = args.seeds if args.analytic_seeds is None else args.analytic_seeds
+    args.runs = {  # problem -> its seeds; benchmarks/problem_sets.py declares which set each is
+        n: args.seed_list or list(range(args.seeds if n == "landing" else analytic))
+        for n in args.problems
+    }
+    if (msg := tuning_refusal(args.runs)) and not args.allow_tuning_set:
+        p.exit(2, f"study: {msg}\n")
     hebos = [m for m in args.methods if m.startswith("hebo")]
     if hebos:
         from sbo.methods.baselines.hebo_search import hebo_available
@@ -299,13 +306,6 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
         if not hebo_available():
             print(f"study: HEBO not installed, {', '.join(hebos)} left out", file=sys.stderr)
             args.methods = [m for m in args.methods if m not in hebos]
-    analytic = args.seeds if args.analytic_seeds is None else args.analytic_seeds
-    args.runs = {  # problem -> its seeds; benchmarks/problem_sets.py declares which set each is
-        p: args.seed_list or list(range(args.seeds if p == "landing" else analytic))
-        for p in args.problems
-    }
-    if (msg := tuning_refusal(args.runs)) and not args.allow_tuning_set:
-        p.exit(2, f"study: {msg}\n")
     args.out = Path(args.out)
     return args
 
