@@ -38,8 +38,10 @@ bench: $(STAMP)
 # 30 queries; scratch: 28 + 100), 10 seeds: docs/benchmarks.md "Landing problem, ... 10 seeds".
 # Many hours on 2 cores (HEBO is left out unless installed, docs/benchmarks.md); resumes from
 # runs/study. Writes runs/study/comparison.json (the published one: docs/results/comparison.json).
+# --allow-tuning-set: it reproduces the published seeds 0-9, of which 0-4 chose the loop's failure
+# policy (benchmarks/problem_sets.py; evaluation seeds: 5-9).
 bench-comparison: $(STAMP)
-	OMP_NUM_THREADS=1 MKL_NUM_THREADS=1 $(BIN)/python benchmarks/study_comparison.py --problems landing --workers 2 --out runs/study --json runs/study/comparison.json
+	OMP_NUM_THREADS=1 MKL_NUM_THREADS=1 $(BIN)/python benchmarks/study_comparison.py --problems landing --allow-tuning-set --workers 2 --out runs/study --json runs/study/comparison.json
 
 # The first sample-efficiency study (4 methods, 10 seeds, about 17 minutes on 2 cores; its figures
 # in docs/benchmarks.md are stale for today's twin and box, kept as a record).

@@ -16,7 +16,8 @@ part's commit, clean flag, seeds and command are kept under ``"parts"`` (a part 
 merged study contributes the parts it was merged from, marked ``"merged_in"``, so a published
 study can take a later part without its original files); ``"git"`` is the first part's, and
 ``"commits_differ"`` says whether the parts ran at different commits (then the docs must say
-that the measured code is the same at those commits).
+that the measured code is the same at those commits); ``"problem_sets"`` says which declared set
+(``benchmarks/problem_sets.py``) each merged (problem, seed) belongs to.
 """
 
 from __future__ import annotations
@@ -28,6 +29,7 @@ from pathlib import Path
 from typing import Any
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+from problem_sets import membership  # noqa: E402
 from study_comparison import print_tables, summarize  # noqa: E402
 
 
@@ -73,11 +75,15 @@ def merge(parts: list[dict], names: list[str]) -> dict[str, Any]:
         )
         per_seed_out.setdefault(pname, {})[protocol] = entries
     first = next(iter(parts[0]["problems"]))
+    run_seeds = {
+        pn: sorted({s for (q, _), by in seeds.items() if q == pn for s in by}) for pn in problems
+    }
     provenance = [leaf for p, name in zip(parts, names, strict=True) for leaf in _leaves(p, name)]
     return {
         "protocols": problems[first],
         "problems": problems,
         "per_seed": per_seed_out,
+        "problem_sets": membership(run_seeds),  # by today's benchmarks/problem_sets.py
         "git": provenance[0]["git"],
         "commits_differ": len({leaf["git"]["commit"] for leaf in provenance}) > 1,
         "parts": provenance,

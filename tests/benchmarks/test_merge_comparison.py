@@ -66,6 +66,8 @@ def test_merged_parts_equal_one_study_over_all_seeds():
     assert [e["seed"] for e in merged["per_seed"]["landing"]["scratch"]] == [0, 1, 2, 3, 4]
     assert merged["parts"][1]["seeds"] == {"landing": {"scratch": [2, 1]}}
     assert merged["commits_differ"] is False
+    # landing seeds 0-4 chose the loop's failure policy (benchmarks/problem_sets.py)
+    assert merged["problem_sets"] == {"landing": {str(s): "tuning" for s in range(5)}}
     json.dumps(merged)  # serialisable as written
 
 
