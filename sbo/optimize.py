@@ -23,7 +23,7 @@ from sbo.numerics import pin_kernels
 from sbo.objective import Objective
 from sbo.provenance import environment
 
-__all__ = ["build_objective", "build_problem", "main"]
+__all__ = ["build_objective", "build_problem", "main", "run_plan"]
 
 
 def build_problem(plan: RunPlan) -> Any:
@@ -220,10 +220,22 @@ def _verified(plan: RunPlan, problem: Any, loop: Any, result: Any, evaluator: An
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point; returns the exit code."""
-    prog = "sbo.optimize"
     pin_kernels()  # before any torch computation: the same kernels on every machine
     try:
         plan = parse(argv)
+    except (ConfigError, OSError) as exc:
+        return fail("sbo.optimize", exc)
+    if plan.schedule is not None:  # one robust run per node (sbo.landing.schedule_run)
+        from sbo.landing.schedule_run import design_schedule
+
+        return design_schedule(plan, run_plan)
+    return run_plan(plan)
+
+
+def run_plan(plan: RunPlan) -> int:
+    """Run one parsed plan (a single run); returns the exit code."""
+    prog = "sbo.optimize"
+    try:
         problem = build_problem(plan)
         objective = build_objective(problem, plan.objective)
         loop_cfg = plan.loop

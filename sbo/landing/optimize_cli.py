@@ -20,6 +20,8 @@ one-line message. TOML layout (every section and key optional; unknown keys are 
                  (a file name or a table), requirements, estimator, verify_candidates,
                  verify_min_flights, verify_cap, verify_batch, verify_confidence; landing
                  problem only (:class:`sbo.landing.robust_config.RobustConfig`)
+    [schedule]   variables, weight_lb, headwind_kt (node lists), verify_flights: a per-day
+                 i-load schedule design (``--schedule``; :mod:`sbo.landing.schedule_design`)
 
 ``--robust N`` (or a ``[robust]`` table) scores every query over N dispersed flights
 (docs/robust.md); ``--robust N`` overrides ``robust.n``. A robust run's initial design defaults
@@ -79,6 +81,7 @@ _SECTIONS = (
     "objective",
     "robust",
     "method",
+    "schedule",
 )
 
 
@@ -135,6 +138,8 @@ class RunPlan:
     problem_config: dict[str, Any] = field(default_factory=dict)
     robust: RobustConfig | None = None
     method_options: dict[str, Any] = field(default_factory=dict)
+    #: a schedule design (:class:`sbo.landing.schedule_design.ScheduleDesign`), else None
+    schedule: Any = None
 
     @property
     def out_dir(self) -> Path:
@@ -225,6 +230,19 @@ def build_parser() -> argparse.ArgumentParser:
         type=integer,
         metavar="N",
         help="--requirements: most flights of each verification Monte Carlo (default 12000)",
+    )
+    a(
+        "--schedule",
+        metavar="VARS",
+        help="design a per-day i-load schedule over VARS (weight_lb,headwind_kt): one robust "
+        "design per node (needs --robust; [schedule] sets the nodes; docs/robust.md)",
+    )
+    a(
+        "--verify-schedule",
+        type=integer,
+        metavar="N",
+        help="--schedule: fly the schedule through at most N Monte Carlo flights until decided "
+        "(default 1000 with --requirements, else 0: none)",
     )
     add_seed_option(p, default=None, help="root seed, 0 .. 2**31 - 1 (default 0)")
     a("--out", metavar="DIR", help="output directory (default runs/sbo)")
@@ -322,6 +340,11 @@ def parse(argv: Sequence[str] | None = None) -> RunPlan:
         if run.method != "ensemble":
             raise ConfigError(f"--batch applies to --method ensemble, not {run.method!r}")
         method_options["batch"] = args.batch  # its range: the ensemble's options
+    from sbo.landing.schedule_design import schedule_settings
+
+    schedule = schedule_settings(
+        data.get("schedule"), args.schedule, args.verify_schedule, robust, run.store
+    )
     return RunPlan(
         run=run,
         loop=loop,
@@ -331,6 +354,7 @@ def parse(argv: Sequence[str] | None = None) -> RunPlan:
         problem_config=dict(data.get("problem", {})),
         robust=robust,
         method_options=method_options,
+        schedule=schedule,
     )
 
 
