@@ -29,7 +29,7 @@ from cli_common import fail
 from sbo.config import ConfigError
 from sbo.landing.schedule import ILoadSchedule
 from sbo.landing.schedule_design import NodeSpec, base_table, node_grid, node_specs
-from sbo.seeds import derive_seed
+from sbo.landing.schedule_verify import closing_line, verify_seed
 
 __all__ = ["design_schedule", "node_plan", "prepare"]
 
@@ -196,23 +196,3 @@ def _results(
         "verify_seed": verify_seed(plan),
         **source_state(),
     }
-
-
-def verify_seed(plan: Any) -> int:
-    """Seed of the verification's draws (derived: other days than every node's)."""
-    return derive_seed(plan.run.seed, 0, "schedule-verify") % 2**31
-
-
-def closing_line(doc: dict[str, Any]) -> str:
-    """``schedule of K nodes designed ...; verification: a demonstrated, b violated, ...``."""
-    rows = doc["schedule"]["nodes_designed"]
-    losses = ", ".join(f"{r['loss']:.3g}" for r in rows if r["loss"] is not None)
-    line = f"schedule of {len(rows)} nodes designed (node losses {losses})"
-    v = doc.get("verification")
-    if not v:
-        return line + "; not verified (--verify-schedule 0)"
-    c = v["counts"]
-    return (
-        f"{line}; verification ({v['n_flights']} flights): {c['demonstrated']} cells "
-        f"demonstrated, {c['violated']} violated, {c['undecided']} undecided"
-    )

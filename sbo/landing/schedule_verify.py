@@ -15,8 +15,15 @@ from pathlib import Path
 from typing import Any
 
 from sbo.config import ConfigError
+from sbo.seeds import derive_seed
 
-__all__ = ["monte_carlo_argv", "report_markdown", "verify_schedule"]
+__all__ = [
+    "closing_line",
+    "monte_carlo_argv",
+    "report_markdown",
+    "verify_schedule",
+    "verify_seed",
+]
 
 #: Flights per look of the verification (at most its cap).
 VERIFY_BATCH = 500
@@ -25,8 +32,6 @@ _STATUSES = ("demonstrated", "violated", "undecided")
 
 def monte_carlo_argv(plan: Any, out: Path, resume: bool) -> list[str]:
     """The ``python -m sbo.montecarlo`` arguments of the verification."""
-    from sbo.landing.schedule_run import verify_seed
-
     n = plan.schedule.verify_flights
     argv = [
         "--schedule", str(out / "schedule.toml"),
@@ -93,7 +98,6 @@ def verify_schedule(plan: Any, out: Path) -> dict[str, Any] | None:
 def report_markdown(doc: dict[str, Any]) -> str:
     """The design's ``report.md``: the node i-loads table and the verdict by cell."""
     from sbo.landing.montecarlo.by_cell import cell_table_markdown
-    from sbo.landing.schedule_run import closing_line
 
     sched = doc["schedule"]
     rows = sched["nodes_designed"]
@@ -135,3 +139,23 @@ def report_markdown(doc: dict[str, Any]) -> str:
             cell_table_markdown(v["verdict_by_cell"]),
         ]
     return "\n".join(lines) + "\n"
+
+
+def verify_seed(plan: Any) -> int:
+    """Seed of the verification's draws (derived: other days than every node's)."""
+    return derive_seed(plan.run.seed, 0, "schedule-verify") % 2**31
+
+
+def closing_line(doc: dict[str, Any]) -> str:
+    """``schedule of K nodes designed ...; verification: a demonstrated, b violated, ...``."""
+    rows = doc["schedule"]["nodes_designed"]
+    losses = ", ".join(f"{r['loss']:.3g}" for r in rows if r["loss"] is not None)
+    line = f"schedule of {len(rows)} nodes designed (node losses {losses})"
+    v = doc.get("verification")
+    if not v:
+        return line + "; not verified (--verify-schedule 0)"
+    c = v["counts"]
+    return (
+        f"{line}; verification ({v['n_flights']} flights): {c['demonstrated']} cells "
+        f"demonstrated, {c['violated']} violated, {c['undecided']} undecided"
+    )
