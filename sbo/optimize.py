@@ -4,7 +4,9 @@ Writes into ``--out``: ``store.sqlite`` (default store), ``results.json``, ``rep
 ``report.html`` (refreshed during the run, :mod:`sbo.report.live`), their figures (PNG + CSV:
 ``best_loss``, ``inputs``, ``accuracy``, and ``trajectories`` for the landing problem),
 ``history.csv``, ``evaluations.csv`` (and ``evaluations.parquet`` when pyarrow is installed).
-Exit codes: 0 done, 2 bad flag/config/store, 1 store/disk failure mid-run (resumable),
+With ``--schedule VARS`` (and ``--robust``) it designs a per-day i-load schedule instead: one robust
+run per node under ``--out/node-<i>-<j>/``, then ``schedule.toml`` and its verification
+(:mod:`sbo.landing.schedule_run`). Exit codes: 0 done, 2 bad flag/config/store, 1 store/disk failure mid-run (resumable),
 130 interrupted (resume with ``--resume``).
 """
 
