@@ -171,3 +171,22 @@ def test_kill_9_then_resume_equals_uninterrupted(tmp_path):
     a = ILoadSchedule.from_file(ref / "schedule.toml")
     b = ILoadSchedule.from_file(out / "schedule.toml")
     assert a.iloads == b.iloads
+
+
+def test_verification_reads_the_verdict_by_cell_and_counts_cells(tmp_path):
+    argv = ["--robust", "2", "--schedule", "weight_lb", "--verify-schedule", "300"]
+    plan = parse([*argv, "--out", str(tmp_path)])
+    from sbo.landing.schedule_verify import monte_carlo_argv
+
+    mc = monte_carlo_argv(plan, tmp_path, resume=False)
+    assert mc[mc.index("--n") + 1] == "300" and "--until-decided" in mc
+    assert mc[mc.index("--batch-flights") + 1] == "300" and "--resume" not in mc
+    (tmp_path / "verify").mkdir()
+    cells = {"a": {"overall": "demonstrated", "n": 200, "rows": []},
+             "b": {"overall": "undecided", "n": 100, "rows": []}}  # fmt: skip
+    summary = {"n": 300, "verdict": {"overall": "undecided"}, "verdict_by_cell": cells}
+    (tmp_path / "verify" / "summary.json").write_text(json.dumps(summary))
+    assert design_schedule(plan, _fake_runs([])) == 0  # a finished verification: read, not flown
+    v = json.loads((tmp_path / "results.json").read_text())["verification"]
+    assert v["counts"] == {"demonstrated": 1, "violated": 0, "undecided": 1}
+    assert "1 cells demonstrated, 0 violated, 1 undecided" in (tmp_path / "report.md").read_text()
