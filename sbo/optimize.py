@@ -4,7 +4,9 @@ Writes into ``--out``: ``store.sqlite`` (default store), ``results.json``, ``rep
 ``report.html`` (refreshed during the run, :mod:`sbo.report.live`), their figures (PNG + CSV:
 ``best_loss``, ``inputs``, ``accuracy``, and ``trajectories`` for the landing problem),
 ``history.csv``, ``evaluations.csv`` (and ``evaluations.parquet`` when pyarrow is installed).
-Exit codes: 0 done, 2 bad flag/config/store, 1 store/disk failure mid-run (resumable),
+With ``--schedule VARS`` (and ``--robust``) it designs a per-day i-load schedule instead: one robust
+run per node under ``--out/node-<i>-<j>/``, then ``schedule.toml`` and its verification
+(:mod:`sbo.landing.schedule_run`). Exit codes: 0 done, 2 bad flag/config/store, 1 store/disk failure mid-run (resumable),
 130 interrupted (resume with ``--resume``).
 """
 
@@ -23,7 +25,7 @@ from sbo.numerics import pin_kernels
 from sbo.objective import Objective
 from sbo.provenance import environment
 
-__all__ = ["build_objective", "build_problem", "main"]
+__all__ = ["build_objective", "build_problem", "main", "run_plan"]
 
 
 def build_problem(plan: RunPlan) -> Any:
@@ -220,10 +222,22 @@ def _verified(plan: RunPlan, problem: Any, loop: Any, result: Any, evaluator: An
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point; returns the exit code."""
-    prog = "sbo.optimize"
     pin_kernels()  # before any torch computation: the same kernels on every machine
     try:
         plan = parse(argv)
+    except (ConfigError, OSError) as exc:
+        return fail("sbo.optimize", exc)
+    if plan.schedule is not None:  # one robust run per node (sbo.landing.schedule_run)
+        from sbo.landing.schedule_run import design_schedule
+
+        return design_schedule(plan, run_plan)
+    return run_plan(plan)
+
+
+def run_plan(plan: RunPlan) -> int:
+    """Run one parsed plan (a single run); returns the exit code."""
+    prog = "sbo.optimize"
+    try:
         problem = build_problem(plan)
         objective = build_objective(problem, plan.objective)
         loop_cfg = plan.loop
