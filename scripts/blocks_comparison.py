@@ -168,10 +168,13 @@ def readme_comparison(current: str) -> str:
     return "\n".join(lines)
 
 
-def readme_optimisation(current: str, table1: dict[str, Any]) -> str:
+def readme_optimisation(
+    current: str, table1: dict[str, Any], demo: dict[str, Any] | None = None
+) -> str:
     """The README's optimisation headline: the product's default method (``surrogate``) and
-    the ensemble under both protocols, final best loss over the seeds; the `make demo` run
-    (the studies' Table I) is one run and says so."""
+    the ensemble under both protocols, final best loss over the seeds; the `make demo` row over
+    the seeds of ``demo`` (:data:`DEMO_SEEDS`, scripts/demo_seeds.py), else the studies' Table I
+    run, which is one run and says so."""
     doc = load(COMPARISON)
     stale = stale_note(sources(COMPARISON, "landing"), current)
     lines = [stale, ""] if stale else []
@@ -189,23 +192,47 @@ def readme_optimisation(current: str, table1: dict[str, Any]) -> str:
                 f"| `{m}` | {start} | {sims} | {len(f)} | {_g(float(np.median(f)))} "
                 f"[{_g(f.min())} – {_g(f.max())}] |"
             )
-    data, loop = table1["data"], table1["config"]["loop"]
-    t1_stale = stale_note([table1.get("source", {}).get("simulation_version")], current)
-    lines.append(
-        f"| `surrogate` (`make demo`: the studies' Table I) | {data['n_initial'] + 1}-point design "
-        f"| {data['n_evaluations']} | single run, seed {loop['seed']} | {_g(data['best_loss'])} "
-        f"(nominal {_g(data['nominal_loss'])}){' — STALE' if t1_stale else ''} |"
-    )
+    if demo is not None:  # make demo over seeds (scripts/demo_seeds.py)
+        rows = demo["seeds"]
+        best = np.array([r["best_loss"] for r in rows], dtype=float)
+        sims = int(np.median([r["n_evaluations"] for r in rows]))
+        its = [r["iterations"] for r in rows]
+        d_stale = stale_note([demo.get("simulation_version")], current)
+        lines.append(
+            f"| `surrogate` (`make demo`) | {rows[0]['n_evaluations'] - rows[0]['iterations']}"
+            f"-point design | {sims} (median; {min(its)}–{max(its)} iterations) | {len(rows)} "
+            f"({rows[0]['seed']}–{rows[-1]['seed']}) | {_g(float(np.median(best)))} "
+            f"[{_g(best.min())} – {_g(best.max())}] (nominal {_g(rows[0]['nominal_loss'])})"
+            f"{' — STALE' if d_stale else ''} |"
+        )
+        source = (
+            f"`make demo` over seeds from `{DEMO_SEEDS}` (commit `{str(demo.get('commit'))[:12]}`, "
+            f"simulation version `{demo.get('simulation_version')}`)"
+        )
+    else:
+        data, loop = table1["data"], table1["config"]["loop"]
+        t1_stale = stale_note([table1.get("source", {}).get("simulation_version")], current)
+        lines.append(
+            f"| `surrogate` (`make demo`: the studies' Table I) | {data['n_initial'] + 1}-point "
+            f"design | {data['n_evaluations']} | single run, seed {loop['seed']} | "
+            f"{_g(data['best_loss'])} (nominal {_g(data['nominal_loss'])})"
+            f"{' — STALE' if t1_stale else ''} |"
+        )
+        source = (
+            "the single run from `docs/figures/studies/table1.json` (simulation version "
+            f"`{table1.get('source', {}).get('simulation_version')}`)"
+        )
     lines += [
         "",
         f"Seeds from `{COMPARISON}` (commit `{doc['git']['commit'][:12]}`, simulation version "
-        f"`{doc.get('simulation_version')}`); the single run from "
-        "`docs/figures/studies/table1.json` (simulation version "
-        f"`{table1.get('source', {}).get('simulation_version')}`). Per seed and per level: "
+        f"`{doc.get('simulation_version')}`); {source}. Per seed and per level: "
         "[docs/benchmarks.md](docs/benchmarks.md).",
     ]
     return "\n".join(lines)
 
+
+#: `make demo` over seeds (scripts/demo_seeds.py)
+DEMO_SEEDS = "docs/results/demo_seeds.json"
 
 SAMPLE_EFFICIENCY = "docs/figures/sample_efficiency.json"
 

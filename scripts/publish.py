@@ -104,6 +104,18 @@ def _table1() -> dict[str, Any]:
     return fig.load(f"{fig.STUDIES}/table1.json")
 
 
+def _demo() -> dict[str, Any] | None:
+    """`make demo` over seeds (scripts/demo_seeds.py), None before it was run."""
+    path = ROOT / cmp.DEMO_SEEDS
+    return json.loads(path.read_text()) if path.exists() else None
+
+
+def _optimisation_versions() -> list[str | None]:
+    demo = _demo()
+    one = demo["simulation_version"] if demo else _table1()["source"]["simulation_version"]
+    return _cmp_v() + [one]
+
+
 def _studies_versions() -> list[str | None]:
     return [fig.version_of(str(p.relative_to(ROOT))) for p in (ROOT / fig.STUDIES).glob("*.json")]
 
@@ -127,9 +139,9 @@ _cmp_v = lambda: cmp.sources(cmp.COMPARISON, "landing")  # noqa: E731
 #: Every generated block of the repository.
 BLOCKS: tuple[Block, ...] = (
     # README.md: one headline table per area
-    Block("README.md", "readme-optimisation", (cmp.COMPARISON, f"{fig.STUDIES}/table1.json"),
-          lambda v: cmp.readme_optimisation(v, _table1()),
-          lambda: _cmp_v() + [_table1()["source"]["simulation_version"]]),
+    Block("README.md", "readme-optimisation",
+          (cmp.COMPARISON, f"{fig.STUDIES}/table1.json", cmp.DEMO_SEEDS),
+          lambda v: cmp.readme_optimisation(v, _table1(), _demo()), _optimisation_versions),
     Block("README.md", "requirements-evidence-headline", ("docs/results/requirements",),
           lambda v: _evidence_blocks(v)[1], _evidence_versions),
     Block("README.md", "readme-robust", _RB, fig.robust_headline, _robust_v),
