@@ -199,8 +199,7 @@ def readme_optimisation(
         its = [r["iterations"] for r in rows]
         d_stale = stale_note([demo.get("simulation_version")], current)
         lines.append(
-            f"| `surrogate` (`make demo`) | {rows[0]['n_evaluations'] - rows[0]['iterations']}"
-            f"-point design | {sims} (median; {min(its)}–{max(its)} iterations) | {len(rows)} "
+            f"| `surrogate` (`make demo`) | {rows[0]['n_initial']}-point design | {sims} (median; {min(its)}–{max(its)} iterations) | {len(rows)} "
             f"({rows[0]['seed']}–{rows[-1]['seed']}) | {_g(float(np.median(best)))} "
             f"[{_g(best.min())} – {_g(best.max())}] (nominal {_g(rows[0]['nominal_loss'])})"
             f"{' — STALE' if d_stale else ''} |"

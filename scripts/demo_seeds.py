@@ -54,6 +54,7 @@ def run_seed(seed: int, workers: int, out: Path, force: bool) -> dict[str, Any]:
         "best_loss": r["best"]["loss"],
         "nominal_loss": r["nominal"]["loss"],
         "iterations": r["iterations"],
+        "n_initial": r["n_initial"],
         "n_evaluations": r["n_evaluations"],
         "n_screened": r.get("n_screened", 0),
         "n_failed": r["n_failed"],
