@@ -197,9 +197,12 @@ def readme_optimisation(
         best = np.array([r["best_loss"] for r in rows], dtype=float)
         sims = int(np.median([r["n_evaluations"] for r in rows]))
         its = [r["iterations"] for r in rows]
+        screened = int(np.median([r["n_screened"] for r in rows]))
         d_stale = stale_note([demo.get("simulation_version")], current)
         lines.append(
-            f"| `surrogate` (`make demo`) | {rows[0]['n_initial']}-point design | {sims} (median; {min(its)}–{max(its)} iterations) | {len(rows)} "
+            f"| `surrogate` (`make demo`) | {rows[0]['n_initial']}-point design | {sims} flown + "
+            f"{screened} screened by ALIP (medians; {min(its)}–{max(its)} iterations, stops at "
+            f"the goal) | {len(rows)} "
             f"({rows[0]['seed']}–{rows[-1]['seed']}) | {_g(float(np.median(best)))} "
             f"[{_g(best.min())} – {_g(best.max())}] (nominal {_g(rows[0]['nominal_loss'])})"
             f"{' — STALE' if d_stale else ''} |"

@@ -32,7 +32,7 @@ def test_bad_seed_lists_exit_2(text, capsys):
 def _demo(version: str) -> dict:
     rows = [
         {"seed": k, "best_loss": loss, "nominal_loss": 1.75, "iterations": it,
-         "n_initial": 401, "n_evaluations": 401 + it, "n_screened": 0, "n_failed": 0, "stop_reason": "goal"}
+         "n_initial": 401, "n_evaluations": 401 + it, "n_screened": 5 * k, "n_failed": 0, "stop_reason": "goal"}
         for k, (loss, it) in enumerate([(0.3, 10), (0.1, 30), (0.2, 16)])
     ]  # fmt: skip
     return {"seeds": rows, "commit": "abc", "simulation_version": version}
@@ -43,6 +43,6 @@ def test_the_readme_row_gives_median_and_range_over_the_seeds():
     text = cmp.readme_optimisation(current, {}, _demo(current))
     row = next(line for line in text.splitlines() if "make demo" in line)
     assert "| 3 (0–2) | 0.2 [0.1 – 0.3] (nominal 1.75) |" in row
-    assert "417 (median; 10–30 iterations)" in row and "STALE" not in row
+    assert "417 flown + 5 screened by ALIP (medians; 10–30 iterations" in row and "STALE" not in row
     stale = cmp.readme_optimisation(current, {}, _demo("0000000000000000"))
     assert "— STALE" in next(line for line in stale.splitlines() if "make demo" in line)
