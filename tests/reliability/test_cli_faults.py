@@ -131,10 +131,14 @@ def _kill_worker_mid_evaluation(proc, log: Path, marker: str, after_started: int
         started, finished = calls(log)
         workers = _worker_children(proc.pid, marker)
         if started >= after_started and started > finished and workers:
-            busy = {int(line.split()[1]) for line in log.read_text().splitlines()}
-            victims = [w for w in workers if w.pid in busy] or workers
-            victims[0].send_signal(signal.SIGKILL)
-            return victims[0].pid
+            last: dict[int, str] = {}  # each worker's last event: "start" = mid-evaluation
+            for line in log.read_text().splitlines():
+                event, pid = line.split()[:2]
+                last[int(pid)] = event
+            victims = [w for w in workers if last.get(w.pid) == "start"]
+            if victims:  # never an idle worker: the test counts exactly one lost evaluation
+                victims[0].send_signal(signal.SIGKILL)
+                return victims[0].pid
         time.sleep(0.01)
 
 
