@@ -106,8 +106,7 @@ def _table1() -> dict[str, Any]:
 
 def _demo() -> dict[str, Any] | None:
     """`make demo` over seeds (scripts/demo_seeds.py), None before it was run."""
-    path = ROOT / cmp.DEMO_SEEDS
-    return json.loads(path.read_text()) if path.exists() else None
+    return cmp.load(cmp.DEMO_SEEDS) if (cmp.ROOT / cmp.DEMO_SEEDS).exists() else None
 
 
 def _optimisation_versions() -> list[str | None]:
