@@ -25,8 +25,6 @@ and ranking read only that). The robust loss is the same statistic of the same l
 from __future__ import annotations
 
 import dataclasses
-import tomllib
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -172,18 +170,8 @@ def load_dispersions(config: RobustConfig) -> Any:
     """
     from twin.dispersions import Dispersions, DispersionsError
 
-    spec = config.dispersions
     try:
-        if isinstance(spec, str) and spec:
-            try:
-                data = tomllib.loads(Path(spec).read_text())
-            except OSError as exc:
-                raise ConfigError(
-                    f"robust.dispersions: cannot read {spec}: {exc.strerror}"
-                ) from None
-            except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-                raise ConfigError(f"robust.dispersions: {spec} is not valid TOML: {exc}") from None
-            spec = data.get("dispersions", data)
+        spec = config.dispersion_spec()
         if not spec:
             return Dispersions.default(config.turbulence)
         return Dispersions.from_mapping({"turbulence": config.turbulence, **dict(spec)})

@@ -14,8 +14,10 @@ the loss of a landing at the structural sink-rate limit (9.6 ft/s: 2 x 7.6 / 0.5
 from __future__ import annotations
 
 import math
+import tomllib
 from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -166,6 +168,26 @@ class RobustConfig:
     def chance(self) -> bool:
         """Chance-constrained design: requirements are set."""
         return bool(self.requirements)
+
+    def dispersion_spec(self) -> Mapping[str, Any]:
+        """The ``dispersions`` table as given: the file's (its ``[dispersions]`` table, or its
+        top level), the inline table, or ``{}`` for the default set (turbulence not added).
+
+        Raises
+        ------
+        ConfigError
+            An unreadable file or bad TOML (the message names ``robust.dispersions``).
+        """
+        spec = self.dispersions
+        if not (isinstance(spec, str) and spec):
+            return spec or {}
+        try:
+            data = tomllib.loads(Path(spec).read_text())
+        except OSError as exc:
+            raise ConfigError(f"robust.dispersions: cannot read {spec}: {exc.strerror}") from None
+        except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+            raise ConfigError(f"robust.dispersions: {spec} is not valid TOML: {exc}") from None
+        return data.get("dispersions", data)
 
     def fingerprint_dict(self) -> dict[str, Any]:
         """:meth:`to_dict` without the verification keys (and without the chance keys when no

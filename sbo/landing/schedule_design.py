@@ -271,16 +271,4 @@ def node_specs(
 def base_table(robust: Any) -> dict[str, Any]:
     """The run's dispersion table (a file read, the inline table, or ``{}`` for the default set),
     with the run's turbulence unless it sets its own."""
-    import tomllib
-    from pathlib import Path
-
-    spec = robust.dispersions
-    if isinstance(spec, str) and spec:
-        try:
-            data = tomllib.loads(Path(spec).read_text())
-        except OSError as exc:
-            raise ConfigError(f"robust.dispersions: cannot read {spec}: {exc.strerror}") from None
-        except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-            raise ConfigError(f"robust.dispersions: {spec} is not valid TOML: {exc}") from None
-        spec = data.get("dispersions", data)
-    return {"turbulence": robust.turbulence, **dict(spec or {})}
+    return {"turbulence": robust.turbulence, **dict(robust.dispersion_spec())}
