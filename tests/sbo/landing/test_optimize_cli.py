@@ -11,6 +11,7 @@ from pathlib import Path
 import pytest
 
 from sbo.optimize import main
+from tests.sbo.landing.store_rows import strip_times
 
 ROOT = Path(__file__).resolve().parents[3]
 FAST = [
@@ -179,14 +180,6 @@ def test_batch_flag_sets_the_ensemble_batch_option(tmp_path):
     assert plan.loop.n_initial == 27
     assert parse(["--method", "ensemble", "--config", cfg]).method_options["batch"] == 2
     assert "batch" not in parse(["--method", "ensemble"]).method_options
-
-
-def strip_times(d):
-    if isinstance(d, dict):
-        return {k: strip_times(v) for k, v in d.items() if not k.endswith("_s")}
-    if isinstance(d, list):
-        return [strip_times(v) for v in d]
-    return d
 
 
 def test_kill_9_then_resume_equals_uninterrupted(tmp_path):

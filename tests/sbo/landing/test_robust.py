@@ -6,7 +6,6 @@ from __future__ import annotations
 import json
 import os
 import signal
-import sqlite3
 import subprocess
 import sys
 import time
@@ -17,6 +16,7 @@ import pytest
 
 from sbo.landing import LandingProblem, RobustLandingProblem, landing_objective
 from sbo.landing.robust_config import RobustConfig
+from tests.sbo.landing.store_rows import count_rows, strip_times
 
 twin = pytest.importorskip("twin")
 from twin.dispersions import Dispersions  # noqa: E402
@@ -76,27 +76,6 @@ def test_the_flights_are_stored_in_the_run_flights(base):
     assert member_run_id("default", robust) == "default/flights"  # the stores' run id
 
 
-def _count(path: Path, where: str) -> int:
-    try:
-        con = sqlite3.connect(f"file:{path}?mode=ro", uri=True)
-    except sqlite3.Error:
-        return 0
-    try:
-        return con.execute(f"select count(*) from evaluations where {where}").fetchone()[0]
-    except sqlite3.Error:
-        return 0
-    finally:
-        con.close()
-
-
-def _strip_times(d):
-    if isinstance(d, dict):
-        return {k: _strip_times(v) for k, v in d.items() if not k.endswith("_s")}
-    if isinstance(d, list):
-        return [_strip_times(v) for v in d]
-    return d
-
-
 @pytest.mark.slow
 def test_robust_kill_9_then_resume_equals_uninterrupted(tmp_path):
     args = [
@@ -111,8 +90,8 @@ def test_robust_kill_9_then_resume_equals_uninterrupted(tmp_path):
     subprocess.run([*cmd, "--out", str(ref)], check=True, env=env, cwd=ROOT, capture_output=True)
     assert (ref / "flights.csv").exists()
     flights = "run_id = 'default/flights'"
-    n_flights = _count(ref / "store.sqlite", flights)
-    assert n_flights == 3 * _count(ref / "store.sqlite", "run_id = 'default'")
+    n_flights = count_rows(ref / "store.sqlite", flights)
+    assert n_flights == 3 * count_rows(ref / "store.sqlite", "run_id = 'default'")
 
     out = tmp_path / "cut"
     proc = subprocess.Popen(
@@ -122,7 +101,7 @@ def test_robust_kill_9_then_resume_equals_uninterrupted(tmp_path):
     deadline = time.time() + 300
     n = 0
     while time.time() < deadline and proc.poll() is None:  # kill inside the iterations' flights
-        n = _count(out / "store.sqlite", f"{flights} and key like 'iter/%/draw/%'")
+        n = count_rows(out / "store.sqlite", f"{flights} and key like 'iter/%/draw/%'")
         if n >= 1:
             break
         time.sleep(0.02)
@@ -130,14 +109,14 @@ def test_robust_kill_9_then_resume_equals_uninterrupted(tmp_path):
     proc.wait()
     assert proc.returncode == -signal.SIGKILL, "the run finished before it was killed"
     assert n >= 1 and not (out / "results.json").exists()
-    assert _count(out / "store.sqlite", flights) < n_flights
+    assert count_rows(out / "store.sqlite", flights) < n_flights
     subprocess.run(
         [*cmd, "--out", str(out), "--resume"], check=True, env=env, cwd=ROOT, capture_output=True
     )
-    a = _strip_times(json.loads((ref / "results.json").read_text()))
-    b = _strip_times(json.loads((out / "results.json").read_text()))
+    a = strip_times(json.loads((ref / "results.json").read_text()))
+    b = strip_times(json.loads((out / "results.json").read_text()))
     assert a == b
-    assert _count(out / "store.sqlite", flights) == n_flights  # none repeated, none lost
+    assert count_rows(out / "store.sqlite", flights) == n_flights  # none repeated, none lost
 
 
 def test_a_robust_query_is_screened_by_alip_like_a_single_flight(base):

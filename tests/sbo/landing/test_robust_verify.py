@@ -7,7 +7,6 @@ from __future__ import annotations
 import json
 import os
 import signal
-import sqlite3
 import subprocess
 import sys
 import time
@@ -34,6 +33,7 @@ from sbo.landing.robust_verify import (
 )
 from sbo.result import Result
 from sbo.store.records import EvaluationRecord
+from tests.sbo.landing.store_rows import count_rows, strip_times
 
 pytest.importorskip("twin")
 ROOT = Path(__file__).resolve().parents[3]
@@ -152,26 +152,6 @@ def test_with_none_demonstrated_the_largest_worst_margin_is_chosen():
     assert choose(ds) == (3, RULES[0])
 
 
-def _count(path: Path, where: str) -> int:
-    if not path.exists():
-        return 0
-    con = sqlite3.connect(f"file:{path}?mode=ro", uri=True, timeout=30)
-    try:
-        return con.execute(f"select count(*) from evaluations where {where}").fetchone()[0]
-    except sqlite3.Error:
-        return 0
-    finally:
-        con.close()
-
-
-def _strip_times(d):
-    if isinstance(d, dict):
-        return {k: _strip_times(v) for k, v in d.items() if not k.endswith("_s")}
-    if isinstance(d, list):
-        return [_strip_times(v) for v in d]
-    return d
-
-
 @pytest.mark.slow
 def test_chance_constrained_kill_9_in_the_verification_then_resume_equals_uninterrupted(
     tmp_path,
@@ -194,11 +174,11 @@ def test_chance_constrained_kill_9_in_the_verification_then_resume_equals_uninte
     )
     assert "verified design" in done.stdout
     verify_rows = "run_id like 'default/verify/%'"
-    n_verify = _count(ref / "store.sqlite", verify_rows)
+    n_verify = count_rows(ref / "store.sqlite", verify_rows)
     doc = json.loads((ref / "results.json").read_text())
     v = doc["extra"]["verification"]
     assert n_verify == v["n_verification_flights"] > 0
-    assert v["n_design_flights"] == _count(ref / "store.sqlite", "run_id = 'default/flights'")
+    assert v["n_design_flights"] == count_rows(ref / "store.sqlite", "run_id = 'default/flights'")
 
     out = tmp_path / "cut"
     proc = subprocess.Popen(
@@ -208,7 +188,7 @@ def test_chance_constrained_kill_9_in_the_verification_then_resume_equals_uninte
     deadline = time.time() + 300
     n = 0
     while time.time() < deadline and proc.poll() is None:  # kill inside the verification
-        n = _count(out / "store.sqlite", verify_rows)
+        n = count_rows(out / "store.sqlite", verify_rows)
         if n >= 1:
             break
         time.sleep(0.02)
@@ -216,11 +196,11 @@ def test_chance_constrained_kill_9_in_the_verification_then_resume_equals_uninte
     proc.wait()
     assert proc.returncode == -signal.SIGKILL, "the run finished before it was killed"
     assert n >= 1 and not (out / "results.json").exists()
-    assert _count(out / "store.sqlite", verify_rows) < n_verify
+    assert count_rows(out / "store.sqlite", verify_rows) < n_verify
     subprocess.run(
         [*cmd, "--out", str(out), "--resume"], check=True, env=env, cwd=ROOT, capture_output=True
     )
-    a = _strip_times(json.loads((ref / "results.json").read_text()))
-    b = _strip_times(json.loads((out / "results.json").read_text()))
+    a = strip_times(json.loads((ref / "results.json").read_text()))
+    b = strip_times(json.loads((out / "results.json").read_text()))
     assert a == b
-    assert _count(out / "store.sqlite", verify_rows) == n_verify  # none repeated, none lost
+    assert count_rows(out / "store.sqlite", verify_rows) == n_verify  # none repeated, none lost
