@@ -91,7 +91,8 @@ def test_robust_kill_9_then_resume_equals_uninterrupted(tmp_path):
     assert (ref / "flights.csv").exists()
     flights = "run_id = 'default/flights'"
     n_flights = count_rows(ref / "store.sqlite", flights)
-    assert n_flights == 3 * count_rows(ref / "store.sqlite", "run_id = 'default'")
+    simulated = "run_id = 'default' and source != 'screen'"  # ALIP-screened points fly nothing
+    assert n_flights == 3 * count_rows(ref / "store.sqlite", simulated)
 
     out = tmp_path / "cut"
     proc = subprocess.Popen(
