@@ -105,12 +105,21 @@ def _fingerprint(problem: Any, objective: Objective, plan: RunPlan) -> dict:
     extra = problem.fingerprint_extra() if hasattr(problem, "fingerprint_extra") else {}
     if plan.run.method != "surrogate":  # (the surrogate's stores keep their old fingerprint)
         extra["method"] = {"name": plan.run.method, "options": plan.method_options}
+    if plan.run.lanes > 1:  # another information set per query: another run
+        extra["lanes"] = plan.run.lanes
     return fingerprint_of(problem, objective=objective.to_dict(), loop=decisions, **extra)
 
 
 def _check_method(plan: RunPlan, problem: Any, objective: Objective, config: Any) -> None:
     """Unknown ``--method`` or a bad ``[method]`` option: a :class:`ConfigError` before any run."""
     name = plan.run.method
+    lanes = plan.run.lanes
+    batch = plan.method_options.get("batch", 1)
+    if lanes > 1 and (name not in ("surrogate", "ensemble") or batch != 1):
+        raise ConfigError(
+            f"--async {lanes} applies to --method surrogate or ensemble with batch 1, "
+            f"not {name!r}" + (f" with batch {batch}" if name == "ensemble" else "")
+        )
     if name == "surrogate":  # the default: no torch import before the store's disk checks
         if plan.method_options:
             raise ConfigError("[method] options apply to baseline methods, not 'surrogate'")
@@ -281,6 +290,7 @@ def run_plan(plan: RunPlan) -> int:
                 store=store,
                 evaluator=refreshing,
                 progress=not plan.run.quiet,
+                lanes=plan.run.lanes,
             )
             refreshing.callback = lambda: live.maybe_refresh(loop.result)
             try:

@@ -4,7 +4,8 @@ Precedence: built-in defaults < ``--config`` TOML < flags. Every invalid flag, k
 :class:`~sbo.config.ConfigError` that :func:`sbo.optimize.main` turns into exit code 2 with a
 one-line message. TOML layout (every section and key optional; unknown keys are errors)::
 
-    [run]        problem, method, seed, out, store, run_id, workers, dask, timeout_s, aero, quiet
+    [run]        problem, method, seed, out, store, run_id, workers, dask, timeout_s, aero, quiet,
+                 lanes
     [method]     options of a baseline method (e.g. sigma0 = 0.1; see :mod:`sbo.methods`) or of
                  the ensemble method (batch = 4, kappa = 1.0, ...; ``--batch`` sets batch)
     [loop]       n_initial, max_iterations, retune_every, failure_policy
@@ -85,6 +86,10 @@ _SECTIONS = (
 )
 
 
+#: most proposals computed at once (``--async``): one process each
+MAX_LANES = 64
+
+
 @dataclass(frozen=True)
 class RunSettings:
     """The ``[run]`` section: what to optimise, where to store it, how to evaluate."""
@@ -100,10 +105,14 @@ class RunSettings:
     timeout_s: float = 0.0
     aero: str = ""
     quiet: bool = False
+    #: proposals computed at once after the design (``--async N``; 1: synchronous)
+    lanes: int = 1
 
     def __post_init__(self) -> None:
         if not self.problem:
             raise ConfigError("run.problem must not be empty")
+        if not 1 <= self.lanes <= MAX_LANES:
+            raise ConfigError(f"--async must be an integer in [1, {MAX_LANES}], got {self.lanes}")
         if not (math.isfinite(self.timeout_s) and self.timeout_s >= 0):
             raise ConfigError(
                 f"--timeout must be a finite number >= 0 s (0: none), got {self.timeout_s}"
@@ -184,6 +193,15 @@ def build_parser() -> argparse.ArgumentParser:
     a("--steps", type=integer, metavar="N", help="search SGD steps (default 500)")
     a("--trials", type=integer, metavar="N", help="Optuna trials (default 16; 0 = no tuning)")
     add_evaluator_options(p, workers=None)
+    a(
+        "--async",
+        dest="lanes",
+        type=integer,
+        metavar="N",
+        help="after the design, compute N proposals at once, each in its own process, query i "
+        "proposed from the queries up to i - N (methods surrogate and ensemble; default 1: "
+        "one at a time; docs/sbo.md 'Asynchronous proposals')",
+    )
     a("--timeout", type=float, metavar="S", help="per-simulation timeout, s (default none)")
     a("--store", metavar="FILE", help="SQLite store (default OUT/store.sqlite)")
     a("--run-id", metavar="ID", help="run id inside the store (default 'default')")
@@ -302,6 +320,7 @@ def parse(argv: Sequence[str] | None = None) -> RunPlan:
             timeout_s=args.timeout,
             aero=args.aero,
             quiet=True if args.quiet else None,
+            lanes=args.lanes,
         ),
         "run",
     )

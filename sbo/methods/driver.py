@@ -92,6 +92,9 @@ class BaselineMethod(MethodLoop):
         A fresh (not started) baseline; its ``name`` names the method and its store keys.
     """
 
+    #: a baseline is told every earlier query in order (:func:`replay_baseline`)
+    supports_async = False
+
     def __init__(self, problem, objective=None, config=None, *, baseline: Baseline, **kwargs):
         self.baseline = baseline
         self.method = baseline.name

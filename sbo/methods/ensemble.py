@@ -196,20 +196,44 @@ class EnsembleMethod(MethodLoop):
     def trust_region_state(self, b: int) -> TrustRegionState:
         """The trust region before iteration ``b`` (replayed from the told losses)."""
         init = [self.loss(r) for r in self.records if is_initial_data(r.key)]
-        batches = [[self.loss(self._records[k]) for k in self._batch_keys(j)] for j in range(b)]
+        told = range(min(b, self.iterations_done))  # (--async: the batches it sees)
+        batches = [[self.loss(self._records[k]) for k in self._batch_keys(j)] for j in told]
         d, tr = len(self.bounds), self.options.trust_region
         return replay(tr, d, self.q, min(init, default=math.inf), batches)
+
+    def stop_config(self):
+        """The loop's configuration, its budget shortened by the adaptive design's extra points
+        (they count against the query budget)."""
+        cfg, extra = self.config, self._extra_design_points()
+        if extra:
+            left = max(cfg.max_iterations - math.ceil(extra / self.q), 0)
+            cfg = dataclasses.replace(cfg, max_iterations=left)
+        return cfg
+
+    @property
+    def supports_async(self) -> bool:  # one query per iteration: its own proposal
+        return self.q == 1
+
+    def lane_kwargs(self) -> dict[str, Any]:
+        return {"options": self.options}
+
+    def lane_meta_keys(self, i: int) -> list[str]:
+        return [*super().lane_meta_keys(i), "initial_design"]
+
+    def async_tasks(self, i: int) -> tuple[list, str | None]:
+        X, stats = self.propose_batch(i)
+        if X is None:
+            return [], no_proposal_reason(stats)
+        key = self.query_key(i)
+        self._put_meta(f"proposal/{key}", stats[0])
+        return [Task(key=key, x=tuple(float(v) for v in X[0]))], None
 
     def next_tasks(self) -> tuple[list, str | None]:
         b = self.iterations_done
         keys = self._batch_keys(b)
         if not any(k in self._records for k in keys):  # (a batch in flight is completed)
             best, targets = self.best_record(), self.objective.targets
-            cfg = self.config
-            extra = self._extra_design_points()
-            if extra:  # the adaptive design's extra points count against the query budget
-                left = max(cfg.max_iterations - math.ceil(extra / self.q), 0)
-                cfg = dataclasses.replace(cfg, max_iterations=left)
+            cfg = self.stop_config()
             reason = stop_before(b, cfg, best, targets, self._tolerances, self._best_loss)
             if reason is not None:
                 return [], reason

@@ -57,6 +57,8 @@ class HybridMethod(EnsembleMethod):
     """
 
     method = "hybrid"
+    #: its GP part replays every earlier query in order (:func:`replay_baseline`)
+    supports_async = False
 
     def __init__(self, problem, objective=None, config=None, *, gp, switch=SWITCH, **kwargs):
         self.gp, self.switch = gp, int(switch)

@@ -35,7 +35,7 @@ import numpy as np
 
 from sbo.config import LoopConfig, to_dict
 from sbo.methods.constrained import constrained_best, constraint_extra, constraint_indices
-from sbo.methods.screening import Screen
+from sbo.methods.screening import SEARCHES_META, Screen
 from sbo.methods.stopping import (
     REPEATS,
     goal_tolerances,
@@ -89,6 +89,11 @@ class MethodLoop:
         Used by :meth:`run` (default: serial ``make_evaluator()``).
     progress : bool
         Show tqdm progress bars in :meth:`run`.
+    lanes : int
+        Proposals computed at once after the design (``--async N``; 1: one at a time, the
+        synchronous loop). With ``lanes > 1`` query ``i`` is proposed from the records of the
+        queries up to ``i - lanes`` (:mod:`sbo.methods.asynchronous`); only a method with
+        :attr:`supports_async` takes it.
     """
 
     def __init__(
@@ -100,6 +105,7 @@ class MethodLoop:
         store: Store | None = None,
         evaluator: Any = None,
         progress: bool = False,
+        lanes: int = 1,
     ) -> None:
         self.problem = problem
         if objective is None:
@@ -124,6 +130,7 @@ class MethodLoop:
             r.key: r for r in self.store.records() if self.owns(r.key)
         }
         self._meta: dict[str, Any] = {}
+        self._meta_log: dict[str, Any] | None = None  # a lane's metadata writes (asynchronous)
         self._pending: list = []  # asked, not yet told (one iteration's tasks)
         self._stop_reason: str | None = None
         self._tolerances = goal_tolerances(self.config.stop, problem.output_names)
@@ -135,6 +142,14 @@ class MethodLoop:
         self._put_meta("config", to_dict(cfg))
         self._put_meta("objective", objective.to_dict())
         self._screen = Screen(self)
+        if isinstance(lanes, bool) or not isinstance(lanes, int) or lanes < 1:
+            raise ValueError(f"lanes (--async) must be an integer >= 1, got {lanes!r}")
+        if lanes > 1 and not self.supports_async:
+            raise ValueError(
+                f"method {self.method!r} does not propose asynchronously (--async); "
+                "surrogate and ensemble (batch 1) do"
+            )
+        self.lanes = lanes
 
     #: the method this driver runs (``results.json`` "method"; :mod:`sbo.methods` has the others)
     method: str = ""
@@ -177,6 +192,8 @@ class MethodLoop:
     def _put_meta(self, key: str, value: Any) -> None:
         self._meta[key] = value
         self.store.put_meta(key, value)
+        if self._meta_log is not None:
+            self._meta_log[key] = value
 
     def _get_meta(self, key: str) -> Any:
         if key not in self._meta:
@@ -279,6 +296,47 @@ class MethodLoop:
         self._put_meta(f"proposal/{self.query_key(i)}", stats)
         return [_task(self.query_key(i), x)], None
 
+    # ------------------------------------------------------------------ asynchronous proposals
+    #: whether the method's proposal of query ``i`` is a function of the records it sees and of
+    #: ``i`` alone, so it can be computed from a lagged information set (``--async``)
+    supports_async: bool = True
+
+    def stop_config(self) -> LoopConfig:
+        """The configuration the stopping rules read (a method may shorten the budget)."""
+        return self.config
+
+    def async_stop_before(self, i: int, visible: int) -> str | None:
+        """Why the run stops before proposing query ``i`` from the queries ``< visible``."""
+        best = self.best_record(before_iteration=visible)
+        tol, targets = self._tolerances, self.objective.targets
+
+        def best_loss(j: int) -> float:
+            return self._best_loss(min(j, visible))
+
+        return stop_before(i, self.stop_config(), best, targets, tol, best_loss)
+
+    def async_dependencies(self, i: int) -> tuple[int, ...]:
+        """Earlier queries whose proposal must be stored before query ``i``'s is computed (the
+        surrogate's tuning); here none."""
+        return ()
+
+    def lane_kwargs(self) -> dict[str, Any]:
+        """The constructor's method-specific arguments, to build this method in a lane."""
+        return {}
+
+    def lane_meta_keys(self, i: int) -> list[str]:
+        """The metadata query ``i``'s proposal reads: its screened searches so far."""
+        return [SEARCHES_META + self.query_key(i)]
+
+    def async_tasks(self, i: int) -> tuple[list, str | None]:
+        """Query ``i``'s task from the records this loop holds (no stopping rule: the caller's),
+        or ``([], reason)``."""
+        x, stats = self.propose(i)
+        if x is None:
+            return [], no_proposal_reason(stats)
+        self._put_meta(f"proposal/{self.query_key(i)}", stats)
+        return [_task(self.query_key(i), x)], None
+
     def ask_initial(self) -> list:
         """The nominal and initial-design tasks not yet told (cheap; trains nothing)."""
         tasks = []
@@ -335,6 +393,11 @@ class MethodLoop:
                     done = sum(not is_initial_data(r.key) for r in self.simulated())
                     bar_iter = tqdm(total=n_q, initial=done, desc="queries", disable=quiet)
                     bar_iter.set_postfix_str(f"best={self._best_loss():.4g} (training)")
+                if bar_iter is not None and self.lanes > 1 and self._stop_reason is None:
+                    from sbo.methods.asynchronous import run_lanes
+
+                    run_lanes(self, bar_iter)  # the queries, ``lanes`` proposals at a time
+                    break
                 tasks = self.ask()
                 if not tasks:
                     break

@@ -177,13 +177,18 @@ class Screen:
                 self._reject(task, task.key, -1, reason, wall)
         return fly
 
-    def queries(self) -> tuple[list, str | None]:
-        """The loop's next tasks once every one passes, or ``([], stop reason)``."""
+    def queries(self, next_tasks: Callable[[], tuple[list, str | None]] | None = None):
+        """The loop's next tasks once every one passes, or ``([], stop reason)``.
+
+        ``next_tasks``: what proposes them (default the loop's :meth:`next_tasks`; an
+        asynchronous lane passes its query's proposal, :mod:`sbo.methods.asynchronous`).
+        """
         loop = self.loop
+        propose = loop.next_tasks if next_tasks is None else next_tasks
         if self.check is None:
-            return loop.next_tasks()
+            return propose()
         while True:
-            tasks, reason = loop.next_tasks()
+            tasks, reason = propose()
             if not tasks:
                 return [], reason
             rejected = [(t, *self._reason(t)) for t in tasks]

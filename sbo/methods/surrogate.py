@@ -20,7 +20,7 @@ import numpy as np
 from sbo.methods.constrained import loop_constraints
 from sbo.methods.loop import MethodLoop
 from sbo.methods.proposal import search_proposal, training_data, tuned_hyper
-from sbo.store.keys import is_screen_key, screen_parent
+from sbo.store.keys import hyper_meta_key, is_screen_key, screen_parent
 
 __all__ = ["Loop"]
 
@@ -42,6 +42,23 @@ class Loop(MethodLoop):
         d, n = len(self.bounds), len(self.problem.output_names)
         recs = self.records if records is None else records
         return training_data(recs, self.objective, self.config.failure_policy, d, n)
+
+    def async_dependencies(self, i: int) -> tuple[int, ...]:
+        """The query whose proposal tunes the hyper-parameters query ``i`` trains with (when
+        tuning is on and that is an earlier query): ``--async`` waits for its tuning."""
+        cfg = self.config
+        if cfg.tuning.n_trials == 0:
+            return ()
+        every = cfg.retune_every
+        t = 0 if every == 0 else (i // every) * every
+        return (t,) if t < i else ()
+
+    def lane_meta_keys(self, i: int) -> list[str]:
+        keys = super().lane_meta_keys(i)
+        if self.config.tuning.n_trials:
+            every = self.config.retune_every
+            keys.append(hyper_meta_key(0 if every == 0 else (i // every) * every))
+        return keys
 
     def propose(self, i: int) -> tuple[np.ndarray | None, dict[str, Any]]:
         """Train a fresh surrogate and search it; the proposal for iteration ``i`` and its stats.
