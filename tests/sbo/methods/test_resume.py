@@ -177,6 +177,37 @@ def test_ensemble_kill_9_with_a_batch_in_flight_then_resume_equals_uninterrupted
     assert res["method"]["name"] == "ensemble" and res["iterations"] == 3
 
 
+@pytest.mark.parametrize(
+    "name", ["ensemble", pytest.param("surrogate", marks=pytest.mark.slow)]
+)  # the surrogate's lanes share the ensemble's path; its kill test (with tuning) is slow-suite
+def test_async_kill_9_with_proposals_in_flight_then_resume_equals_uninterrupted(
+    tmp_path, monkeypatch, name
+):
+    """``--async 2 --workers 2``: killed while the lanes compute proposals (some queries told),
+    the resumed run computes the missing proposals from the same information sets and ends with
+    the uninterrupted run's records and results."""
+    fast = "members = 4\nwidth = 16\nepochs = 60\nstarts = 16\nsteps = 30\n"
+    cfg = write_config(tmp_path, name, fast if name == "ensemble" else "")
+    args = ["--config", str(cfg), "--initial", "6", "--iterations", "6", "--workers", "2"]
+    args += ["--async", "2"] + (["--trials", "2", "--starts", "8"] if name == "surrogate" else [])
+    monkeypatch.syspath_prepend(str(tmp_path))
+    env = dict(os.environ, OMP_NUM_THREADS="1", PYTHONPATH=str(tmp_path))
+    cmd = [sys.executable, "-m", "sbo.optimize", *args]
+    ref = tmp_path / "ref"
+    subprocess.run([*cmd, "--out", str(ref)], check=True, env=env, cwd=ROOT, capture_output=True)
+    like = "ensemble/q1/%" if name == "ensemble" else "iter/%"
+    out = tmp_path / "cut"
+    n = kill_9_when(cmd, out, env, like, lambda n: n >= 2, 0.02)
+    assert 2 <= n < 6 and not (out / "results.json").exists()
+    n_ref = count(ref / "store.sqlite")
+    assert n_ref == 1 + 6 + 6 and count(out / "store.sqlite") < n_ref
+    subprocess.run(
+        [*cmd, "--out", str(out), "--resume"], check=True, env=env, cwd=ROOT, capture_output=True
+    )
+    assert decisions(out / "results.json") == decisions(ref / "results.json")
+    assert rows(out / "store.sqlite") == rows(ref / "store.sqlite")
+
+
 SCREENED_SIM = """import time
 
 import numpy as np
