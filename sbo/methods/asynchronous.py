@@ -39,8 +39,12 @@ proposal waits for the one that tunes its hyper-parameters,
 :meth:`~sbo.methods.loop.MethodLoop.async_dependencies`) and the ensemble with batch 1. The
 baselines and ``hybrid`` replay every earlier query in order and do not.
 
-Lanes are started with ``spawn`` (a fresh interpreter, no forked torch state), receive the
-problem and the method once, and exit by themselves when the run's process dies.
+Lanes are started with ``spawn`` (a fresh interpreter, no forked torch state) when the run
+starts, so they load the method and the problem while the design flies; they receive them once
+and exit by themselves when the run's process dies. As with any ``spawn`` pool, a script that
+runs ``lanes > 1`` through the Python API needs the ``if __name__ == "__main__":`` guard (else
+every lane would run the script again); a lane that dies or cannot start ends the run with
+one error saying so, never a hang.
 """
 
 from __future__ import annotations
@@ -51,6 +55,8 @@ import pickle
 import queue
 import threading
 import time
+from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from typing import Any
 
@@ -110,8 +116,13 @@ def _watch_parent(parent: int) -> None:
 
 def _lane_init(setup: bytes, parent: int) -> None:
     global _SETUP
-    _SETUP = pickle.loads(setup)
     threading.Thread(target=_watch_parent, args=(parent,), daemon=True).start()
+    _SETUP = pickle.loads(setup)  # imports the method (torch) and the problem
+    from sbo.problems.protocol import screen_of
+
+    screen, nominal = screen_of(_SETUP.problem), getattr(_SETUP.problem, "nominal", None)
+    if screen is not None and nominal is not None:  # warm (the landing problem: ALIP's solver)
+        screen(np.asarray(nominal, dtype=float))
 
 
 def _lane_propose(job: LaneJob) -> LaneResult:
@@ -193,11 +204,8 @@ class _Pipeline:
                 self.stop = (i, reason)
                 return
             job = LaneJob(i, tuple(information_set(loop, i, w)), self._meta_for(i))
-            self.pool.apply_async(
-                _lane_propose,
-                (job,),
-                callback=self.results.put,
-                error_callback=lambda exc, i=i: self.results.put((i, exc)),
+            self.pool.submit(_lane_propose, job).add_done_callback(
+                lambda future, i=i: self.results.put((i, future))
             )
             self.inflight.add(i)
             self.next_launch = i + 1
@@ -209,11 +217,18 @@ class _Pipeline:
                 break
             except queue.Empty:
                 continue
-        if isinstance(item, tuple):
-            i, exc = item
+        i, future = item
+        exc = future.exception()
+        if isinstance(exc, BrokenProcessPool):
+            raise RuntimeError(
+                f"a lane process died while proposing query {i} (or could not start: a script "
+                "that runs --async through the Python API needs the "
+                "`if __name__ == '__main__':` guard of multiprocessing's spawn)"
+            ) from exc
+        if exc is not None:
             raise RuntimeError(f"the proposal of query {i} failed in its lane: {exc!r}") from exc
-        self.inflight.discard(item.i)
-        self.ready[item.i] = item
+        self.inflight.discard(i)
+        self.ready[i] = future.result()
 
     def _apply(self) -> str | None:
         """Store the ready proposals from ``next_apply`` on, fly them together, tell them;
@@ -280,21 +295,40 @@ class _Inputs:  # what proposal_repeats reads of the previous query
     inputs: np.ndarray
 
 
-def run_lanes(loop: Any, bar: Any) -> None:
-    """Propose and fly ``loop``'s queries with ``loop.lanes`` lanes until a stopping rule holds
-    (module docstring); the stop reason is the loop's, as in the synchronous run."""
+def start_lanes(loop: Any) -> ProcessPoolExecutor:
+    """Start ``loop.lanes`` lane processes (they load the method and the problem while the
+    design flies); :func:`stop_lanes` ends them."""
     from sbo.evaluators.base import pickle_problem
 
     pickle_problem(loop.problem)  # a problem the lanes cannot receive: one clear error
     setup = LaneSetup(
         type(loop), loop.problem, loop.objective, loop.config, loop.lane_kwargs(), loop.run_id
     )
-    ctx = multiprocessing.get_context("spawn")
-    pool = ctx.Pool(loop.lanes, initializer=_lane_init, initargs=(pickle.dumps(setup), os.getpid()))
-    try:
-        reason = _Pipeline(loop, pool, bar).run()
-    finally:
-        pool.terminate()
-        pool.join()
+    pool = ProcessPoolExecutor(
+        loop.lanes,
+        mp_context=multiprocessing.get_context("spawn"),
+        initializer=_lane_init,
+        initargs=(pickle.dumps(setup), os.getpid()),
+    )
+    for _ in range(loop.lanes):  # start every lane now, not at the first proposal
+        pool.submit(int)
+    return pool
+
+
+def stop_lanes(pool: ProcessPoolExecutor) -> None:
+    """End the lanes at once (a proposal still computing is abandoned: it is not stored)."""
+    processes = list(getattr(pool, "_processes", {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for proc in processes:
+        if proc.is_alive():
+            proc.kill()
+    for proc in processes:
+        proc.join()
+
+
+def run_lanes(loop: Any, bar: Any, pool: Any) -> None:
+    """Propose and fly ``loop``'s queries on the lanes ``pool`` (:func:`start_lanes`) until a
+    stopping rule holds (module docstring); the stop reason is the loop's, as synchronously."""
+    reason = _Pipeline(loop, pool, bar).run()
     loop._stop_reason = reason
     loop._put_meta("stop_reason", reason)

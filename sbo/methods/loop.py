@@ -384,8 +384,12 @@ class MethodLoop:
         n0, done0 = self.config.n_initial + 1, sum(1 for k in self._records if is_initial_data(k))
         quiet = not self.progress
         bar_init = tqdm(total=n0, initial=done0, desc="initial design", disable=quiet)
-        bar_iter = None
+        bar_iter = lanes = None
         try:
+            if self.lanes > 1 and self._stop_reason is None:
+                from sbo.methods.asynchronous import run_lanes, start_lanes, stop_lanes
+
+                lanes = start_lanes(self)  # they start while the design flies
             while True:
                 if bar_iter is None and len(self.ask_initial()) == 0:
                     bar_init.close()
@@ -393,10 +397,8 @@ class MethodLoop:
                     done = sum(not is_initial_data(r.key) for r in self.simulated())
                     bar_iter = tqdm(total=n_q, initial=done, desc="queries", disable=quiet)
                     bar_iter.set_postfix_str(f"best={self._best_loss():.4g} (training)")
-                if bar_iter is not None and self.lanes > 1 and self._stop_reason is None:
-                    from sbo.methods.asynchronous import run_lanes
-
-                    run_lanes(self, bar_iter)  # the queries, ``lanes`` proposals at a time
+                if bar_iter is not None and lanes is not None:
+                    run_lanes(self, bar_iter, lanes)  # the queries, ``lanes`` proposals at a time
                     break
                 tasks = self.ask()
                 if not tasks:
@@ -410,6 +412,8 @@ class MethodLoop:
                     bar.set_postfix(best=f"{self._best_loss():.4g}", refresh=False)
                     bar.update(1)
         finally:
+            if lanes is not None:
+                stop_lanes(lanes)
             bar_init.close()
             if bar_iter is not None:
                 bar_iter.close()

@@ -141,3 +141,33 @@ def test_lanes_range(n):
     else:
         with pytest.raises(ConfigError, match=r"--async must be an integer in \[1, 64\]"):
             RunSettings(lanes=n)
+
+
+LANE_FAILS = '''import os
+
+from sbo.problems.analytic import Quadratic
+
+
+class FailsInLane(Quadratic):
+    """A quadratic that cannot be loaded in another process (as a lane would load it)."""
+
+    def __init__(self):
+        super().__init__()
+        self.home = os.getpid()
+
+    def __setstate__(self, state):
+        if state["home"] != os.getpid():
+            raise RuntimeError("cannot load this problem here")
+        self.__dict__.update(state)
+'''
+
+
+def test_a_lane_that_cannot_start_ends_the_run_with_one_error(tmp_path, monkeypatch):
+    (tmp_path / "lanefails.py").write_text(LANE_FAILS)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    from lanefails import FailsInLane
+
+    loop = make_method("ensemble", FailsInLane(), config=config(), options=FAST, lanes=2)
+    with pytest.raises(RuntimeError, match="a lane process died while proposing query 0"):
+        loop.run()
+    assert loop.stop_reason is None and len(loop.simulated()) == 1 + 8  # the design is kept
