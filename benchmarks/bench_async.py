@@ -79,7 +79,8 @@ def main() -> None:
     print(
         f"# bench_async ({args.method}, {args.initial} + nominal design, {args.iterations} queries)"
     )
-    print(f"torch {torch.__version__}; load average at start {os.getloadavg()[0]:.2f}\n")
+    load_start = os.getloadavg()[0]
+    print(f"torch {torch.__version__}; load average at start {load_start:.2f}\n")
     runs: dict[str, list[dict]] = {name: [] for name, _, _ in SETUPS}
     for rep in range(args.reps):
         for name, workers, lanes in SETUPS:
@@ -110,7 +111,7 @@ def main() -> None:
             "iterations": args.iterations,
             "reps": args.reps,
             "rows": rows,
-            "load_average_start": os.getloadavg()[0],
+            "load_average": {"start": load_start, "end": os.getloadavg()[0]},
             "command": "python benchmarks/bench_async.py "
             + f"--method {args.method} --initial {args.initial} --iterations {args.iterations} "
             + f"--reps {args.reps} --seed {args.seed} --json {args.json}",

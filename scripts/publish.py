@@ -177,6 +177,8 @@ BLOCKS: tuple[Block, ...] = (
           lambda: [fig.version_of(fig.TWIN_CASES)]),
     Block("docs/twin.md", "bounce-causes", (fig.BOUNCE_CAUSES,), fig.bounce_causes_table,
           lambda: [fig.version_of(fig.BOUNCE_CAUSES)]),
+    Block("docs/sbo.md", "async-throughput", (fig.ASYNC_THROUGHPUT,), fig.async_throughput_table,
+          lambda: [fig.version_of(fig.ASYNC_THROUGHPUT)]),
     Block("docs/twin.md", "guidance-study", ("docs/results/guidance",), _guidance_render,
           _guidance_versions),
     # docs/RESULTS.md
