@@ -197,7 +197,11 @@ def environment() -> dict[str, Any]:
 
 
 #: the study's own outputs: written into the checkout as it runs, they do not make it dirty
-STUDY_OUTPUTS = ("docs/results/comparison-parts/", "docs/results/comparison-landing.json")
+STUDY_OUTPUTS = (
+    "docs/results/comparison-parts/",
+    "docs/results/comparison-landing.json",
+    "docs/results/comparison-analytic-tr-parts/",
+)
 
 
 def git_state() -> dict[str, Any]:
