@@ -86,8 +86,7 @@ _SECTIONS = (
 )
 
 
-#: most proposals computed at once (``--async``): one process each
-MAX_LANES = 64
+MAX_LANES = 64  #: most proposals computed at once (``--async``): one process each
 
 
 @dataclass(frozen=True)
@@ -105,8 +104,7 @@ class RunSettings:
     timeout_s: float = 0.0
     aero: str = ""
     quiet: bool = False
-    #: proposals computed at once after the design (``--async N``; 1: synchronous)
-    lanes: int = 1
+    lanes: int = 1  #: proposals computed at once after the design (``--async N``; 1: one)
 
     def __post_init__(self) -> None:
         if not self.problem:
@@ -193,15 +191,8 @@ def build_parser() -> argparse.ArgumentParser:
     a("--steps", type=integer, metavar="N", help="search SGD steps (default 500)")
     a("--trials", type=integer, metavar="N", help="Optuna trials (default 16; 0 = no tuning)")
     add_evaluator_options(p, workers=None)
-    a(
-        "--async",
-        dest="lanes",
-        type=integer,
-        metavar="N",
-        help="after the design, compute N proposals at once, each in its own process, query i "
-        "proposed from the queries up to i - N (methods surrogate and ensemble; default 1: "
-        "one at a time; docs/sbo.md 'Asynchronous proposals')",
-    )
+    a("--async", dest="lanes", type=integer, metavar="N", help="N proposals at once after the "
+      "design, query i from the queries <= i - N (surrogate, ensemble; default 1; docs/sbo.md)")  # fmt: skip
     a("--timeout", type=float, metavar="S", help="per-simulation timeout, s (default none)")
     a("--store", metavar="FILE", help="SQLite store (default OUT/store.sqlite)")
     a("--run-id", metavar="ID", help="run id inside the store (default 'default')")

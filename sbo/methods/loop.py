@@ -35,7 +35,8 @@ import numpy as np
 
 from sbo.config import LoopConfig, to_dict
 from sbo.methods.constrained import constrained_best, constraint_extra, constraint_indices
-from sbo.methods.screening import SEARCHES_META, Screen
+from sbo.methods.lane_hooks import LaneHooks
+from sbo.methods.screening import Screen
 from sbo.methods.stopping import (
     REPEATS,
     goal_tolerances,
@@ -71,7 +72,7 @@ def _task(key: str, x: Iterable[float]):
     return Task(key=key, x=tuple(float(v) for v in x))
 
 
-class MethodLoop:
+class MethodLoop(LaneHooks):
     """Ask/tell optimisation loop over a :class:`sbo.Problem`, the base of every method.
 
     Parameters
@@ -142,14 +143,7 @@ class MethodLoop:
         self._put_meta("config", to_dict(cfg))
         self._put_meta("objective", objective.to_dict())
         self._screen = Screen(self)
-        if isinstance(lanes, bool) or not isinstance(lanes, int) or lanes < 1:
-            raise ValueError(f"lanes (--async) must be an integer >= 1, got {lanes!r}")
-        if lanes > 1 and not self.supports_async:
-            raise ValueError(
-                f"method {self.method!r} does not propose asynchronously (--async); "
-                "surrogate and ensemble (batch 1) do"
-            )
-        self.lanes = lanes
+        self.lanes = self.checked_lanes(lanes)
 
     #: the method this driver runs (``results.json`` "method"; :mod:`sbo.methods` has the others)
     method: str = ""
@@ -296,47 +290,6 @@ class MethodLoop:
         self._put_meta(f"proposal/{self.query_key(i)}", stats)
         return [_task(self.query_key(i), x)], None
 
-    # ------------------------------------------------------------------ asynchronous proposals
-    #: whether the method's proposal of query ``i`` is a function of the records it sees and of
-    #: ``i`` alone, so it can be computed from a lagged information set (``--async``)
-    supports_async: bool = True
-
-    def stop_config(self) -> LoopConfig:
-        """The configuration the stopping rules read (a method may shorten the budget)."""
-        return self.config
-
-    def async_stop_before(self, i: int, visible: int) -> str | None:
-        """Why the run stops before proposing query ``i`` from the queries ``< visible``."""
-        best = self.best_record(before_iteration=visible)
-        tol, targets = self._tolerances, self.objective.targets
-
-        def best_loss(j: int) -> float:
-            return self._best_loss(min(j, visible))
-
-        return stop_before(i, self.stop_config(), best, targets, tol, best_loss)
-
-    def async_dependencies(self, i: int) -> tuple[int, ...]:
-        """Earlier queries whose proposal must be stored before query ``i``'s is computed (the
-        surrogate's tuning); here none."""
-        return ()
-
-    def lane_kwargs(self) -> dict[str, Any]:
-        """The constructor's method-specific arguments, to build this method in a lane."""
-        return {}
-
-    def lane_meta_keys(self, i: int) -> list[str]:
-        """The metadata query ``i``'s proposal reads: its screened searches so far."""
-        return [SEARCHES_META + self.query_key(i)]
-
-    def async_tasks(self, i: int) -> tuple[list, str | None]:
-        """Query ``i``'s task from the records this loop holds (no stopping rule: the caller's),
-        or ``([], reason)``."""
-        x, stats = self.propose(i)
-        if x is None:
-            return [], no_proposal_reason(stats)
-        self._put_meta(f"proposal/{self.query_key(i)}", stats)
-        return [_task(self.query_key(i), x)], None
-
     def ask_initial(self) -> list:
         """The nominal and initial-design tasks not yet told (cheap; trains nothing)."""
         tasks = []
@@ -369,58 +322,11 @@ class MethodLoop:
 
     # ------------------------------------------------------------------ run / result
     def run(self) -> Result:
-        """Ask, evaluate and tell until a stopping criterion holds; the :class:`Result`.
+        """Ask, evaluate and tell until a stopping criterion holds; the :class:`Result`
+        (:func:`sbo.methods.drive.drive`)."""
+        from sbo.methods.drive import drive
 
-        Ask/tell (a batch depends on the records told before it): only a batch's evaluate-and-
-        store step is :func:`sbo.evaluators.tasks.run_missing` (tell's records, then told)."""
-        from tqdm.auto import tqdm
-
-        from sbo.evaluators import make_evaluator
-        from sbo.evaluators.tasks import run_missing
-
-        own = self.evaluator is None
-        if own:
-            self.evaluator = make_evaluator()
-        n0, done0 = self.config.n_initial + 1, sum(1 for k in self._records if is_initial_data(k))
-        quiet = not self.progress
-        bar_init = tqdm(total=n0, initial=done0, desc="initial design", disable=quiet)
-        bar_iter = lanes = None
-        try:
-            if self.lanes > 1 and self._stop_reason is None:
-                from sbo.methods.asynchronous import run_lanes, start_lanes, stop_lanes
-
-                lanes = start_lanes(self)  # they start while the design flies
-            while True:
-                if bar_iter is None and len(self.ask_initial()) == 0:
-                    bar_init.close()
-                    n_q = self.config.max_iterations * self.queries_per_iteration
-                    done = sum(not is_initial_data(r.key) for r in self.simulated())
-                    bar_iter = tqdm(total=n_q, initial=done, desc="queries", disable=quiet)
-                    bar_iter.set_postfix_str(f"best={self._best_loss():.4g} (training)")
-                if bar_iter is not None and lanes is not None:
-                    run_lanes(self, bar_iter, lanes)  # the queries, ``lanes`` proposals at a time
-                    break
-                tasks = self.ask()
-                if not tasks:
-                    break
-                bar = bar_init if bar_iter is None else bar_iter
-                stored = run_missing(
-                    self.evaluator, self.problem, tasks, self._record_of, store=self.store
-                )
-                for task, rec in stored:
-                    self._told(task, rec)
-                    bar.set_postfix(best=f"{self._best_loss():.4g}", refresh=False)
-                    bar.update(1)
-        finally:
-            if lanes is not None:
-                stop_lanes(lanes)
-            bar_init.close()
-            if bar_iter is not None:
-                bar_iter.close()
-            if own:
-                self.evaluator.close()
-                self.evaluator = None
-        return self.result()
+        return drive(self)
 
     def _point(self, rec: EvaluationRecord | None) -> Point | None:
         if rec is None:
