@@ -20,8 +20,10 @@ demo: $(STAMP)
 	$(BIN)/python -m sbo.optimize --workers 2 --out $(DEMO_OUT) $$(test -f $(DEMO_OUT)/store.sqlite && echo --resume)
 	@echo "report: $(DEMO_OUT)/report.md"
 
+# the default suite on 2 processes (a test file stays in one process: its module fixtures are
+# built once); pytest alone runs it serially
 test: $(STAMP)
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest -n 2 --dist loadfile
 
 test-slow: $(STAMP)
 	$(BIN)/python -m pytest -m slow
