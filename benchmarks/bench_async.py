@@ -6,7 +6,8 @@ A B C A B C:
 
 * ``sync, 1 worker``: the synchronous loop, one simulation at a time;
 * ``sync, 2 workers``: the design's flights in parallel, then one query at a time;
-* ``async 2, 2 workers``: the same design, then 2 proposals computed at once (``--async 2``).
+* ``async N, 2 workers``: the same design, then N proposals computed at once (``--async N``;
+  ``--lanes 2,3`` measures N = 2 and 3).
 
 Each row: wall s, simulations (flown; ALIP-screened candidates apart), simulations per second,
 the ratio to ``sync, 1 worker`` (goal: >= 1.8 with 2 workers) and the best loss: the result per
@@ -27,7 +28,12 @@ import statistics
 import time
 from pathlib import Path
 
-SETUPS = (("sync, 1 worker", 1, 1), ("sync, 2 workers", 2, 1), ("async 2, 2 workers", 2, 2))
+SYNC = (("sync, 1 worker", 1, 1), ("sync, 2 workers", 2, 1))
+
+
+def setups(lanes: list[int]) -> tuple[tuple[str, int, int], ...]:
+    """The synchronous set-ups and one ``async N, 2 workers`` per N of ``lanes``."""
+    return SYNC + tuple((f"async {n}, 2 workers", 2, n) for n in lanes)
 
 
 def one_run(method: str, n_initial: int, iterations: int, seed: int, workers: int, lanes: int):
@@ -66,7 +72,9 @@ def main() -> None:
     ap.add_argument("--reps", type=int, default=2)
     ap.add_argument("--seed", type=int, default=5, help="loop seed of the first repetition")
     ap.add_argument("--json", type=Path, help="write the figures here")
+    ap.add_argument("--lanes", default="2", help="comma list of --async N to measure (default 2)")
     args = ap.parse_args()
+    set_ups = setups([int(n) for n in args.lanes.split(",")])
 
     from sbo.numerics import pin_kernels
 
@@ -81,19 +89,19 @@ def main() -> None:
     )
     load_start = os.getloadavg()[0]
     print(f"torch {torch.__version__}; load average at start {load_start:.2f}\n")
-    runs: dict[str, list[dict]] = {name: [] for name, _, _ in SETUPS}
+    runs: dict[str, list[dict]] = {name: [] for name, _, _ in set_ups}
     for rep in range(args.reps):
-        for name, workers, lanes in SETUPS:
+        for name, workers, lanes in set_ups:
             r = one_run(args.method, args.initial, args.iterations, args.seed + rep, workers, lanes)
             r["seed"] = args.seed + rep
             runs[name].append(r)
             print(f"  rep {rep} {name}: {r['wall_s']:.1f} s, {r['simulations']} simulations")
-    base = statistics.median(r["simulations"] / r["wall_s"] for r in runs[SETUPS[0][0]])
+    base = statistics.median(r["simulations"] / r["wall_s"] for r in runs[set_ups[0][0]])
     print("\n| set-up | wall s (median) | simulations | simulations / s | ratio | goal >= 1.8 "
           "| best loss by seed |")  # fmt: skip
     print("|---|---:|---:|---:|---:|:---:|---|")
     rows = []
-    for name, workers, lanes in SETUPS:
+    for name, workers, lanes in set_ups:
         rs = runs[name]
         rate = statistics.median(r["simulations"] / r["wall_s"] for r in rs)
         ratio = rate / base
@@ -114,7 +122,7 @@ def main() -> None:
             "load_average": {"start": load_start, "end": os.getloadavg()[0]},
             "command": "python benchmarks/bench_async.py "
             + f"--method {args.method} --initial {args.initial} --iterations {args.iterations} "
-            + f"--reps {args.reps} --seed {args.seed} --json {args.json}",
+            + f"--reps {args.reps} --seed {args.seed} --lanes {args.lanes} --json {args.json}",
             "source": source_state(),
             "packages": environment()["packages"],
             "environment": {k: v for k, v in environment().items() if k != "packages"},
