@@ -30,7 +30,13 @@ from sbo.seeds import derive_seed
 from sbo.store.keys import LATEST_HYPER, hyper_meta_key
 from sbo.store.records import EvaluationRecord
 
-__all__ = ["feasibility_model", "search_proposal", "training_data", "tuned_hyper"]
+__all__ = [
+    "feasibility_model",
+    "search_proposal",
+    "training_data",
+    "tuned_hyper",
+    "tuning_iteration",
+]
 
 #: sources of the records the surrogate trains on (``screen``: candidates the problem's screen
 #: rejected, failures like any other: the penalty policy and the feasibility classifier see them)
@@ -79,6 +85,13 @@ def feasibility_model(records: Sequence[EvaluationRecord], config: LoopConfig, i
     return model.fit(X, ok, seed=derive_seed(config.seed, i, "feasibility"))
 
 
+def tuning_iteration(i: int, config: LoopConfig) -> int:
+    """The iteration whose Optuna study sets iteration ``i``'s hyper-parameters (0 and every
+    ``retune_every``; 0: only iteration 0)."""
+    every = config.retune_every
+    return 0 if every == 0 else (i // every) * every
+
+
 def tuned_hyper(
     i: int,
     X: np.ndarray,
@@ -96,8 +109,7 @@ def tuned_hyper(
     """
     if config.tuning.n_trials == 0:
         return config.hyper, 0.0
-    every = config.retune_every
-    t_idx = 0 if every == 0 else (i // every) * every
+    t_idx = tuning_iteration(i, config)
     key = hyper_meta_key(t_idx)
     stored = get_meta(key)
     if stored is not None:

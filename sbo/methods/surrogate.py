@@ -19,7 +19,7 @@ import numpy as np
 
 from sbo.methods.constrained import loop_constraints
 from sbo.methods.loop import MethodLoop
-from sbo.methods.proposal import search_proposal, training_data, tuned_hyper
+from sbo.methods.proposal import search_proposal, training_data, tuned_hyper, tuning_iteration
 from sbo.store.keys import hyper_meta_key, is_screen_key, screen_parent
 
 __all__ = ["Loop"]
@@ -46,18 +46,15 @@ class Loop(MethodLoop):
     def async_dependencies(self, i: int) -> tuple[int, ...]:
         """The query whose proposal tunes the hyper-parameters query ``i`` trains with (when
         tuning is on and that is an earlier query): ``--async`` waits for its tuning."""
-        cfg = self.config
-        if cfg.tuning.n_trials == 0:
+        if self.config.tuning.n_trials == 0:
             return ()
-        every = cfg.retune_every
-        t = 0 if every == 0 else (i // every) * every
+        t = tuning_iteration(i, self.config)
         return (t,) if t < i else ()
 
     def lane_meta_keys(self, i: int) -> list[str]:
         keys = super().lane_meta_keys(i)
         if self.config.tuning.n_trials:
-            every = self.config.retune_every
-            keys.append(hyper_meta_key(0 if every == 0 else (i // every) * every))
+            keys.append(hyper_meta_key(tuning_iteration(i, self.config)))
         return keys
 
     def propose(self, i: int) -> tuple[np.ndarray | None, dict[str, Any]]:
